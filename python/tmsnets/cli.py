@@ -334,6 +334,11 @@ def catalog_cmd(as_json, s, rebuild):
         click.echo(f"| {r['m']} | {r['s']} | {r['kind']} | {r['d2']} | {r['packing_fraction']:.3f} | {r['method']} |")
 
 
+from .improve import improve_command  # noqa: E402  (the command lives beside its search)
+
+cli.add_command(improve_command())
+
+
 def main(argv=None) -> int:
     """Entry point: every error is one line on stderr and a non-zero exit."""
     try:

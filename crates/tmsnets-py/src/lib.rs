@@ -2,6 +2,7 @@
 
 mod matrix3;
 mod permutation;
+mod anneal;
 
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -281,5 +282,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(set_num_threads, m)?)?;
     permutation::register(m)?;
     matrix3::register(m)?;
+    anneal::register(m)?;
     Ok(())
 }

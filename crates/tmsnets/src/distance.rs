@@ -334,7 +334,7 @@ fn near_pass2_single(grid: &Grid, m: u32, torus: bool) -> MinDist {
                 } else {
                     None
                 };
-                let mut consider = |acc: &mut MinDist, a: usize, c: usize| {
+                let consider = |acc: &mut MinDist, a: usize, c: usize| {
                     let d = d2(pts, a, c, n, torus);
                     if d <= acc.d2 {
                         acc.offer(d, order[a] as usize, order[c] as usize);
@@ -394,7 +394,7 @@ fn near_pass2(grid: &Grid, m: u32, torus: bool) -> MinDist {
                     if lo == hi {
                         continue;
                     }
-                    let mut visit = |other: usize, acc: &mut MinDist| {
+                    let visit = |other: usize, acc: &mut MinDist| {
                         let (olo, ohi) = (grid.start[other] as usize, grid.start[other + 1] as usize);
                         for a in lo..hi {
                             for c in olo..ohi {

@@ -3,9 +3,11 @@
 //! A driver (the Python package) runs shards on all cores or on many machines, checkpoints the
 //! finished ones and merges their results; the merge does not depend on the order.
 
+pub mod anneal;
 pub mod matrix;
 pub mod matrix3;
 pub mod permutation;
+pub mod shift;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 

@@ -1,0 +1,152 @@
+//! Bindings of the simulated annealing over permutation (0,m,2)-nets (`tmsnets::search::anneal`)
+//! and of the exhaustive search over translation-invariant nets (`tmsnets::search::shift`).
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use tmsnets::search::anneal::{self, Params, Penalty};
+use tmsnets::search::shift;
+
+fn err(e: tmsnets::Error) -> PyErr {
+    PyValueError::new_err(e.0)
+}
+
+/// Independent seeded annealing chains started from one (0,m,2)-net y; `run(moves)` advances
+/// every chain (in parallel, GIL released), `best()` is the best net over the chains.
+#[pyclass(name = "Annealer", module = "tmsnets._core")]
+pub struct PyAnnealer {
+    inner: anneal::Annealer,
+}
+
+#[pymethods]
+impl PyAnnealer {
+    #[new]
+    #[pyo3(signature = (m, y, seed=0, chains=2, penalty="quadratic", t_hi=None, t_lo=None, cycle=None, focus=None, restore=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        py: Python<'_>,
+        m: u32,
+        y: Vec<u32>,
+        seed: u64,
+        chains: usize,
+        penalty: &str,
+        t_hi: Option<f64>,
+        t_lo: Option<f64>,
+        cycle: Option<u64>,
+        focus: Option<f64>,
+        restore: Option<f64>,
+    ) -> PyResult<Self> {
+        let d = Params::default();
+        let penalty = match penalty {
+            "count" => Penalty::Count,
+            "linear" => Penalty::Linear,
+            "quadratic" => Penalty::Quadratic,
+            other => return Err(PyValueError::new_err(format!("penalty must be count, linear or quadratic, got '{other}'"))),
+        };
+        let p = Params {
+            penalty,
+            t_hi: t_hi.unwrap_or(d.t_hi),
+            t_lo: t_lo.unwrap_or(d.t_lo),
+            cycle: cycle.unwrap_or(d.cycle),
+            focus: focus.unwrap_or(d.focus),
+            restore: restore.unwrap_or(d.restore),
+        };
+        if !(p.t_hi >= 0.0 && p.t_lo >= 0.0 && (0.0..=1.0).contains(&p.focus) && (0.0..=1.0).contains(&p.restore) && p.cycle > 0) {
+            return Err(PyValueError::new_err("temperatures must be ≥ 0, focus and restore in [0, 1], cycle > 0"));
+        }
+        let inner = py.detach(|| anneal::Annealer::new(m, y, seed, chains, p)).map_err(err)?;
+        Ok(PyAnnealer { inner })
+    }
+
+    /// Every chain makes `moves` more moves.
+    fn run(&mut self, py: Python<'_>, moves: u64) {
+        let inner = &mut self.inner;
+        py.detach(|| inner.run(moves));
+    }
+
+    /// (d2, pairs at d2, y, chain index) of the best net so far.
+    fn best(&self) -> (u64, u64, Vec<u32>, usize) {
+        let b = self.inner.best();
+        (b.d2, b.count, b.y, b.chain)
+    }
+
+    /// Per chain: (moves, accepted, target, energy, conflicted points, temperature, best d2, best count).
+    #[allow(clippy::type_complexity)]
+    fn status(&self) -> Vec<(u64, u64, u64, i64, usize, f64, u64, u64)> {
+        self.inner
+            .chains
+            .iter()
+            .map(|c| (c.moves, c.accepted, c.target(), c.energy(), c.conflicted(), c.temperature(), c.best_d2, c.best_count))
+            .collect()
+    }
+
+    /// Total moves over all chains.
+    #[getter]
+    fn moves(&self) -> u64 {
+        self.inner.moves()
+    }
+
+    /// (penalty, t_hi, t_lo, cycle, focus, restore) as used.
+    #[getter]
+    fn params(&self) -> (String, f64, f64, u64, f64, f64) {
+        let p = self.inner.chains[0].params();
+        let pen = match p.penalty {
+            Penalty::Count => "count",
+            Penalty::Linear => "linear",
+            Penalty::Quadratic => "quadratic",
+        };
+        (pen.to_string(), p.t_hi, p.t_lo, p.cycle, p.focus, p.restore)
+    }
+
+    #[getter]
+    fn m(&self) -> u32 {
+        self.inner.m
+    }
+
+    #[getter]
+    fn chains(&self) -> usize {
+        self.inner.chains.len()
+    }
+}
+
+/// Whether y is a (0,m,2)-net (raises ValueError with the reason if not).
+#[pyfunction]
+fn check_permutation_net(py: Python<'_>, y: Vec<u32>, m: u32) -> PyResult<()> {
+    py.detach(|| anneal::check_net(&y, m)).map_err(err)
+}
+
+/// Exhaustive search of the translation-invariant family (p, b) (optionally with the offsets' low
+/// p bits fixed to `low`) for nets with d2 ≥ floor: (best d2 or None, y, nodes, complete).
+#[pyfunction]
+#[pyo3(signature = (m, p, b, floor, node_limit=u64::MAX, low=None))]
+fn shift_search(
+    py: Python<'_>,
+    m: u32,
+    p: u32,
+    b: u32,
+    floor: u64,
+    node_limit: u64,
+    low: Option<Vec<u32>>,
+) -> PyResult<(Option<u64>, Vec<u32>, u64, bool)> {
+    let mut s = shift::ShiftSearch::new(m, p, b).map_err(err)?;
+    if let Some(low) = low {
+        s = s.with_low(low).map_err(err)?;
+    }
+    let r = py.detach(|| s.run(floor, node_limit, &STOP_SHIFT));
+    Ok((r.best, r.y, r.nodes, r.complete))
+}
+
+static STOP_SHIFT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// The closed-form shift-invariant (0,m,2)-net for odd m (d2 = 2^m + 2 for m ≥ 11), or None.
+#[pyfunction]
+fn shift_odd_construction(m: u32) -> Option<Vec<u32>> {
+    shift::odd_construction(m)
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyAnnealer>()?;
+    m.add_function(wrap_pyfunction!(check_permutation_net, m)?)?;
+    m.add_function(wrap_pyfunction!(shift_search, m)?)?;
+    m.add_function(wrap_pyfunction!(shift_odd_construction, m)?)?;
+    Ok(())
+}
