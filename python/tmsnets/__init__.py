@@ -91,7 +91,11 @@ class MinDistance:
 
 def min_distance(points, m: int, torus: bool = True) -> MinDistance:
     """Exact minimum distance of a point set in s = 2 or 3 (toroidal by default), O(n)."""
-    d2, count, i, j = _core.min_distance2(_int_points(points, m), int(m), bool(torus))
+    a = points
+    if not (isinstance(a, np.ndarray) and a.dtype == np.uint32 and a.ndim == 2 and a.flags.c_contiguous
+            and 1 <= int(m) <= 32):
+        a = _int_points(points, m)  # else the core checks the range itself, in one vectorised pass
+    d2, count, i, j = _core.min_distance2(a, int(m), bool(torus))
     return MinDistance(int(d2), int(count), (int(i), int(j)), int(m))
 
 

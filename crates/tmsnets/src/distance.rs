@@ -12,6 +12,8 @@
 use crate::{bail, check_m, Result};
 use rayon::prelude::*;
 
+mod single2;
+
 /// The minimum squared distance, how many unordered pairs attain it, and the first such pair
 /// (smallest (i, j) with i < j).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,7 +92,10 @@ fn check_points(points: &[u32], s: usize, m: u32, torus: bool) -> Result<usize> 
     if n < 2 {
         bail!("minimum distance needs at least 2 points, got {n}");
     }
-    if let Some(&v) = points.iter().find(|&&v| (v as u64) >> m != 0) {
+    // One vectorisable OR over all coordinates; the offending value is looked up only on error.
+    let all = points.par_iter().with_min_len(1 << 16).fold(|| 0u32, |a, &v| a | v).reduce(|| 0, |a, b| a | b);
+    if (all as u64) >> m != 0 {
+        let v = points.iter().find(|&&v| (v as u64) >> m != 0).unwrap();
         bail!("coordinate {v} is off the 2^{m} grid");
     }
     Ok(n)
@@ -123,7 +128,7 @@ impl Grid {
             .with_min_len(4096)
             .map(|p| p.iter().fold(0u32, |acc, &x| (acc << b) | (x >> shift)))
             .collect();
-        if cells == n {
+        if cells == n && s == 3 {
             if let Some(grid) = Self::one_per_cell(points, s, b, g, &ids) {
                 return grid;
             }
@@ -211,6 +216,11 @@ pub fn min_distance2(points: &[u32], s: usize, m: u32, torus: bool) -> Result<Mi
     let n = check_points(points, s, m, torus)?;
     if n <= 64 {
         return Ok(min_distance2_brute(points, s, m, torus));
+    }
+    if s == 2 {
+        if let Some(best) = single2::min_distance2(points, m, torus) {
+            return Ok(best);
+        }
     }
     let grid = Grid::new(points, s, m);
     let side = 1u64 << (m - grid.b);
@@ -304,70 +314,8 @@ const FORWARD3: [[i64; 3]; 13] = [
     [1, 1, 1],
 ];
 
-/// `near_pass2` when every cell holds one point: cell (c0, c1) is point c0·G + c1 of `sorted`, so
-/// the four forward neighbours are plain index arithmetic (the case of every (0,m,2)-net, m even).
-fn near_pass2_single(grid: &Grid, m: u32, torus: bool) -> MinDist {
-    let g = grid.g as usize;
-    let n = 1i64 << m;
-    let pts = &grid.sorted;
-    let order = &grid.order;
-    #[inline(always)]
-    fn d2(pts: &[u32], a: usize, c: usize, n: i64, torus: bool) -> u64 {
-        let mut dx = (pts[2 * a] as i64 - pts[2 * c] as i64).abs();
-        let mut dy = (pts[2 * a + 1] as i64 - pts[2 * c + 1] as i64).abs();
-        if torus {
-            dx = dx.min(n - dx);
-            dy = dy.min(n - dy);
-        }
-        (dx * dx + dy * dy) as u64
-    }
-    (0..g)
-        .into_par_iter()
-        .fold(
-            || MinDist::NONE,
-            |mut acc, c0| {
-                let row = c0 * g;
-                let up = if c0 + 1 < g {
-                    Some((c0 + 1) * g)
-                } else if torus {
-                    Some(0)
-                } else {
-                    None
-                };
-                let consider = |acc: &mut MinDist, a: usize, c: usize| {
-                    let d = d2(pts, a, c, n, torus);
-                    if d <= acc.d2 {
-                        acc.offer(d, order[a] as usize, order[c] as usize);
-                    }
-                };
-                for c1 in 0..g {
-                    let a = row + c1;
-                    let right = if c1 + 1 < g { Some(c1 + 1) } else if torus { Some(0) } else { None };
-                    let left = if c1 > 0 { Some(c1 - 1) } else if torus { Some(g - 1) } else { None };
-                    if let Some(r) = right {
-                        consider(&mut acc, a, row + r);
-                    }
-                    if let Some(u) = up {
-                        if let Some(l) = left {
-                            consider(&mut acc, a, u + l);
-                        }
-                        consider(&mut acc, a, u + c1);
-                        if let Some(r) = right {
-                            consider(&mut acc, a, u + r);
-                        }
-                    }
-                }
-                acc
-            },
-        )
-        .reduce(|| MinDist::NONE, MinDist::merge)
-}
-
 /// `near_pass` for s = 2, written out: the hot loop of every 2-D distance.
 fn near_pass2(grid: &Grid, m: u32, torus: bool) -> MinDist {
-    if grid.single {
-        return near_pass2_single(grid, m, torus);
-    }
     let b = grid.b as usize;
     let g = grid.g as usize;
     let gm = g - 1;
