@@ -648,13 +648,18 @@ def report(cfg, info, res, loads, command, total_seconds) -> str:  # noqa: C901 
         w(f"| {c['case']} | {c['tmsnets']} | {c['cKDTree']} | {c['cKDTree tuned']} | {c['pair']} | {c['count']} | "
           f"{'yes' if c['ok'] else '**NO**'} |")
     worst = min(min(r["kd"].median, r["kd_tuned"].median) / r["tmsnets"].median for r in s1["rows"])
+    worst_default = min(r["kd"].median / r["tmsnets"].median for r in s1["rows"])
     w("")
-    w(f"Target ≥ 100× faster than cKDTree: {verdict(worst >= 100)} (worst case {fmt_x(worst)} against the faster "
-      "cKDTree variant).")
+    w(f"Target ≥ 100× faster than `cKDTree(points, boxsize=2**m)` (the issue's peer, default options): "
+      f"{verdict(worst_default >= 100)} (worst case over the four cases {fmt_x(worst_default)}). "
+      f"Stricter, against the faster of the default and the tuned 2-thread cKDTree: {verdict(worst >= 100)} "
+      f"(worst case {fmt_x(worst)}).")
     r0 = s1["rows"][0]
     summary = [
         (f"min distance 2^{m} `new` torus, cKDTree default (1 thr) / tmsnets", fmt_x(r0["kd"].median / r0["tmsnets"].median),
-         "≥ 100×", worst >= 100),
+         "≥ 100×", r0["kd"].median / r0["tmsnets"].median >= 100),
+        ("same, worst case over new/gk08 × torus/Euclidean against cKDTree default", fmt_x(worst_default), "≥ 100×",
+         worst_default >= 100),
         ("same, worst case over new/gk08 × torus/Euclidean against the faster cKDTree", fmt_x(worst), "≥ 100×",
          worst >= 100),
         (f"min distance 2^{m} `new` torus, tmsnets / `points.sum()`", f"{r0['tmsnets'].median / r0['sum'].median:.0f}× slower",

@@ -226,3 +226,38 @@ def test_permutation_search_certifies_m5():
         pts = np.stack([np.arange(32), y], axis=1)
         assert tn.t_value(pts, 5) == 0 and tn.min_distance2(pts, 5) == 32
     assert list(tn.gk08(5).y) in r["nets"]
+
+
+def plain_matrix3_search(m):
+    """Every pair (C2, C3) with C1 = J, kept if t = 0, with the slow reference distance."""
+    best, opt = 0, []
+    j = tn.anti_identity(m)
+    mats = list(itertools.product(range(2**m), repeat=m))
+    for c2 in mats:
+        for c3 in mats:
+            if tn.digital_t_value([j, list(c2), list(c3)], m) != 0:
+                continue
+            d2 = brute_d2(net_points([j, list(c2), list(c3)], m), m)[0]
+            if d2 > best:
+                best, opt = d2, []
+            if d2 == best:
+                opt.append([list(c2), list(c3)])
+    return best, sorted(opt)
+
+
+@pytest.mark.parametrize("m", [2, 3])
+def test_matrix3_search_equals_plain_enumeration(m):
+    best, opt = plain_matrix3_search(m)
+    r = search("matrix3", "--m", m, "--floor", 1)
+    assert (r["s"], r["d2"], r["matrices"], r["complete"]) == (3, best, opt, True)
+    assert r["t"] == [0] * len(opt)
+
+
+def test_matrix3_search_resumes_and_refuses_bad_input(tmp_path):
+    ck = tmp_path / "m5.json"
+    full = search("matrix3", "--m", 5, "--batch", 50, "--checkpoint", ck)
+    assert full["d2"] == 82 and full["complete"]  # results/matrix3-t0-m5.json
+    again = search("matrix3", "--m", 5, "--batch", 50, "--checkpoint", ck, "--resume")
+    assert (again["d2"], again["matrices"]) == (full["d2"], full["matrices"])
+    r = subprocess.run([*CLI, "search", "matrix3", "--m", "11", "--json"], capture_output=True, text=True)
+    assert r.returncode == 2 and r.stderr.startswith("tmsnets: error")

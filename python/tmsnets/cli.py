@@ -267,6 +267,37 @@ def search_permutation(m, threads, floor, depth, batch, checkpoint, resume, dask
     _run_search(spec, threads, checkpoint, resume, dask, no_progress, output, as_json)
 
 
+@search.command("matrix3")
+@_search_options
+def search_matrix3(m, threads, floor, depth, batch, checkpoint, resume, dask, no_progress, output, as_json):
+    """Exhaustive search of (0,m,3)-nets (C1 = J; C2, C3) for the largest 3-D toroidal d2, with every optimum."""
+    _check_search_m(m, 1, 10)
+    floor = _known_floor3(m) if floor is None else floor
+    depth = min(2 * m, 3) if depth is None else depth
+    spec = dict(kind="matrix3", m=m, floor=floor, depth=depth, batch=batch)
+    _run_search(spec, threads, checkpoint, resume, dask, no_progress, output, as_json)
+
+
+def _known_floor3(m: int) -> int:
+    """The best d2 of a known (0,m,3)-net with C1 = J: a floor the maximum cannot lie below."""
+    from . import catalog
+
+    j = tn.anti_identity(m)
+    nets = [list(tn.construction("gk08", m, 3).matrices)]
+    try:
+        e = catalog.best(m, 3)
+        if e.get("matrices"):
+            nets.append(e["matrices"])
+    except (KeyError, ValueError):
+        pass
+    best = 1
+    for mats in nets:
+        mats = [list(c) for c in mats]
+        if mats[0] == j and tn.digital_t_value(mats, m) == 0:
+            best = max(best, tn.min_distance2(tn.digital_net(mats, m), m))
+    return best
+
+
 @cli.command()
 @click.option("--m", type=int, required=True)
 @click.option("--s", type=int, default=2, show_default=True)

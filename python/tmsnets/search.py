@@ -23,7 +23,7 @@ from pathlib import Path
 
 from . import _core
 
-KINDS = ("matrix", "permutation")
+KINDS = ("matrix", "permutation", "matrix3")
 SPACES = ("t0", "any-t", "restricted")
 
 
@@ -31,7 +31,7 @@ SPACES = ("t0", "any-t", "restricted")
 class SearchSpec:
     """What is searched; two runs with the same spec give the same answer."""
 
-    kind: str  # "matrix" or "permutation"
+    kind: str  # "matrix", "permutation" or "matrix3" (the 3-D search: C1 = J; C2, C3 with t = 0)
     m: int
     space: str = "t0"  # matrix searches: "t0", "any-t", "restricted"
     inner: tuple[int, ...] | None = None  # restricted: C^(m-2) columns
@@ -54,6 +54,8 @@ def shards(spec: SearchSpec) -> list[list[int]]:
     if spec.kind == "matrix":
         inner = list(spec.inner) if spec.inner else None
         return _core.matrix_shards(spec.m, spec.space, spec.depth, inner)
+    if spec.kind == "matrix3":
+        return _core.matrix3_shards(spec.m, spec.depth)
     return _core.permutation_shards(spec.m, spec.depth)
 
 
@@ -62,6 +64,8 @@ def run_batch(spec: SearchSpec, prefixes: list[list[int]], floor: int) -> list[t
     if spec.kind == "matrix":
         inner = list(spec.inner) if spec.inner else None
         return _core.run_matrix_shards(spec.m, spec.space, prefixes, floor, inner)
+    if spec.kind == "matrix3":
+        return _core.run_matrix3_shards(spec.m, prefixes, floor)
     return _core.run_permutation_shards(spec.m, prefixes, floor)
 
 
@@ -341,7 +345,7 @@ def finish(spec: SearchSpec, state: SearchState) -> dict:
         optima = sorted(expanded)
     m = spec.m
     out = {
-        "m": m, "kind": spec.kind, "d2": state.best, "count": len(optima),
+        "m": m, "s": 3 if spec.kind == "matrix3" else 2, "kind": spec.kind, "d2": state.best, "count": len(optima),
         "complete": state.n_done == state.total, "floor": spec.floor,
     }
     if spec.kind == "matrix":
@@ -351,8 +355,9 @@ def finish(spec: SearchSpec, state: SearchState) -> dict:
     ts = []
     for o in optima:
         # Re-check every optimum independently of the search: t and d2 from the core kernels.
-        if spec.kind == "matrix":
-            mats = [[1 << l for l in range(m)], list(o)]
+        if spec.kind in ("matrix", "matrix3"):
+            # matrix3 optima are C2 columns followed by C3 columns.
+            mats = [[1 << l for l in range(m)]] + [list(o[k:k + m]) for k in range(0, len(o), m)]
             t = digital_t_value(mats, m)
             from . import digital_net
             d2 = min_distance2(digital_net(mats, m), m)
@@ -363,7 +368,10 @@ def finish(spec: SearchSpec, state: SearchState) -> dict:
         if d2 != state.best or (must_t0 and t != 0):
             raise RuntimeError(f"search result failed its re-check: {o} has t={t}, d2={d2}, reported {state.best}")
         ts.append(t)
-    out["matrices" if spec.kind == "matrix" else "nets"] = [list(o) for o in optima]
+    if spec.kind == "matrix3":
+        out["matrices"] = [[list(o[:m]), list(o[m:])] for o in optima]  # [C2, C3] per optimum
+    else:
+        out["matrices" if spec.kind == "matrix" else "nets"] = [list(o) for o in optima]
     out["t"] = ts
     out["stats"] = {"nodes": state.nodes, "pruned": state.pruned, "leaves": state.leaves, "shards": state.total,
                     "shards_done": state.n_done, "seconds": round(state.seconds, 3),
