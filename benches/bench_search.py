@@ -4,7 +4,8 @@
     python benches/bench_search.py [--quick] [--out FILE]
 
 Plain enumeration = every candidate of the space evaluated (2^(m(m-1)) t = 0 matrices, the invertible
-matrices for --any-t, (0,m,2)-nets for permutations); the ratio is candidates / nodes visited.
+matrices for --any-t, all (2^m)! permutations, all 2^(2m^2) pairs (C2, C3) for matrix3); the ratio is
+candidates / nodes visited. Each search starts from its default floor (the best known net's d2).
 """
 from __future__ import annotations
 
@@ -41,6 +42,8 @@ def main():
     cases += [("matrix t=0, floor 1", ["matrix", "--m", m, "--floor", 1], 2 ** (m * (m - 1))) for m in range(3, 7)]
     cases += [("matrix any t", ["matrix", "--m", m, "--any-t"], invertible_count(m)) for m in range(3, 7)]
     cases += [("restricted", ["restricted", "--m", m], None) for m in range(7, 10 if a.quick else 11)]
+    cases += [("permutation", ["permutation", "--m", m], math.factorial(2**m)) for m in range(2, 5 if a.quick else 6)]
+    cases += [("matrix3 (0,m,3)", ["matrix3", "--m", m], 2 ** (2 * m * m)) for m in range(2, 6 if a.quick else 7)]
     lines = [f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
              f"load before: {open('/proc/loadavg').read().split()[:3]}; {time.strftime('%Y-%m-%d')}",
              "", "| search | m | d2 | optima | nodes | candidates / nodes | s (2 threads) | s (1 thread) | speed-up |",

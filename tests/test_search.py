@@ -92,6 +92,9 @@ def test_same_answer_for_1_and_2_threads():
     b = search("matrix", "--m", 6, "--floor", 40, "--threads", 2, "--batch", 7)
     assert a["stats"]["threads"] == 1 and b["stats"]["threads"] == 2
     assert (a["d2"], a["matrices"]) == (b["d2"], b["matrices"])
+    # --threads also holds when the command computes its default floor with the core first.
+    for kind in ("matrix", "matrix3", "permutation"):
+        assert search(kind, "--m", 4, "--threads", 1)["stats"]["threads"] == 1, kind
 
 
 def _start_search(tmp_path, ckpt, extra=()):

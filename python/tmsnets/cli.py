@@ -129,6 +129,23 @@ def table3d(min_m, max_m, as_json):
 
 
 @cli.command()
+@click.option("--max-m", type=int, default=20, show_default=True)
+@click.option("--json", "as_json", is_flag=True)
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="also write the Markdown here")
+def records(max_m, as_json, output):
+    """Best known nets against every construction, m = 2..MAX_M, s = 2 and 3: d2, fraction of the packing
+    bound, and the command and time that found each record (catalog entries re-verified)."""
+    if not 2 <= max_m <= 20:
+        raise click.UsageError("--max-m must be in 2..20")
+    rec = tables.records(max_m)
+    md = tables.records_markdown(rec)
+    if output:
+        Path(output).write_text("# Best known nets and the constructions they beat\n\nComputed by `tmsnets records "
+                                f"--max-m {max_m} -o {output}`; every d2 is recomputed from the nets.\n\n" + md)
+    click.echo(json.dumps(rec, indent=1) if as_json else md, nl=False)
+
+
+@cli.command()
 @click.option("--construction", "-c", default=None)
 @click.option("--m", type=int, default=None)
 @click.option("--s", type=int, default=2, show_default=True)
@@ -194,10 +211,6 @@ def _search_options(f):
 def _run_search(spec_kwargs, threads, checkpoint, resume, dask, no_progress, output, as_json):
     from . import search as search_mod
 
-    if threads is not None:
-        if threads < 1:
-            raise click.UsageError("--threads must be at least 1")
-        tn._core.set_num_threads(threads)
     spec = search_mod.SearchSpec(**spec_kwargs)
     try:
         result = search_mod.run(spec, checkpoint=checkpoint, resume=resume, dask=dask, progress=not no_progress)
@@ -217,6 +230,18 @@ def _run_search(spec_kwargs, threads, checkpoint, resume, dask, no_progress, out
             click.echo(f"  {o}")
 
 
+def set_threads(threads: int | None) -> None:
+    """Size the core's thread pool; must run before any other core call of the command (the pool is
+    fixed at its first use)."""
+    if threads is None:
+        return
+    if threads < 1:
+        raise click.UsageError("--threads must be at least 1")
+    got = tn._core.set_num_threads(threads)
+    if got != threads:
+        raise click.UsageError(f"--threads {threads}: the thread pool was already started with {got} threads")
+
+
 def _known_floor(m: int, kinds=("new", "gk08")) -> int:
     return max(tn.construction(k, m).d2() for k in kinds)
 
@@ -231,6 +256,7 @@ def _check_search_m(m, lo, hi):
 @click.option("--any-t", is_flag=True, help="all invertible C2 (Table 2), not only t = 0")
 def search_matrix(m, any_t, threads, floor, depth, batch, checkpoint, resume, dask, no_progress, output, as_json):
     """Exhaustive search of C2 (C1 = J) for the largest toroidal d2, with every optimum."""
+    set_threads(threads)
     _check_search_m(m, 1, 12)
     floor = _known_floor(m, ("new",)) if floor is None else floor
     depth = min(m, 2 if m <= 7 else 3) if depth is None else depth
@@ -243,6 +269,7 @@ def search_matrix(m, any_t, threads, floor, depth, batch, checkpoint, resume, da
 @click.option("--inner", default=None, help="construction name of the (m-2)x(m-2) inner matrix (default: the paper's chain)")
 def search_restricted(m, inner, threads, floor, depth, batch, checkpoint, resume, dask, no_progress, output, as_json):
     """Sect. 3.2: the best border vectors u, l, r, b around C2^(m-2)."""
+    set_threads(threads)
     _check_search_m(m, 4, 12)
     inner_net = tn.construction(inner or _restricted_default_inner(m), m - 2)
     spec = dict(kind="matrix", m=m, space="restricted", inner=tuple(inner_net.matrices[1]),
@@ -260,6 +287,7 @@ def _restricted_default_inner(m: int) -> str:
 @_search_options
 def search_permutation(m, threads, floor, depth, batch, checkpoint, resume, dask, no_progress, output, as_json):
     """Exhaustive search over all (0,m,2)-nets y = sigma(x) (Sect. 3.4)."""
+    set_threads(threads)
     _check_search_m(m, 1, 10)
     floor = _known_floor(m) if floor is None else floor
     depth = min(2 ** m, 3 if m <= 5 else 4) if depth is None else depth
@@ -271,6 +299,7 @@ def search_permutation(m, threads, floor, depth, batch, checkpoint, resume, dask
 @_search_options
 def search_matrix3(m, threads, floor, depth, batch, checkpoint, resume, dask, no_progress, output, as_json):
     """Exhaustive search of (0,m,3)-nets (C1 = J; C2, C3) for the largest 3-D toroidal d2, with every optimum."""
+    set_threads(threads)
     _check_search_m(m, 1, 10)
     floor = _known_floor3(m) if floor is None else floor
     depth = min(2 * m, 3) if depth is None else depth

@@ -185,10 +185,9 @@ def improve_command() -> click.Command:
     def improve_cmd(m, seconds, moves, seed, chains, start, penalty, t_hi, t_lo, cycle, threads, output, force,
                     as_json, no_progress):
         """Simulated annealing over permutation (0,m,2)-nets for a larger toroidal minimum distance."""
-        if threads is not None:
-            if threads < 1:
-                raise click.UsageError("--threads must be at least 1")
-            _core.set_num_threads(threads)
+        from .cli import set_threads
+
+        set_threads(threads)
         if seconds is not None and seconds <= 0:
             raise click.UsageError("--seconds must be positive")
         if seconds is None and moves is None:

@@ -135,3 +135,73 @@ def table3d_markdown(rows: list[dict]) -> str:
         out.append(f"| {r['m']} | {r['sobol3']} ({r['sobol3_t']}) | {r['sobol_net']} ({r['sobol_net_t']}) | "
                    f"{r['gk08']} ({r['gk08_t']}) | {best} | {r['packing_bound_d2']:.0f} | {best / r['packing_bound_d2']:.3f} |")
     return "\n".join(out) + "\n"
+
+
+def _source_seconds(entry: dict) -> float | None:
+    """The wall time of the run that found a catalog entry, from its committed result file."""
+    import json
+    from pathlib import Path
+
+    src = entry.get("source")
+    if not src:
+        return None
+    for root in (Path(__file__).resolve().parents[2], Path.cwd()):
+        p = root / src
+        if p.exists():
+            r = json.loads(p.read_text())
+            return r.get("seconds", r.get("stats", {}).get("seconds"))
+    return None
+
+
+def records(max_m: int = 20) -> dict:
+    """Issue 5's table: per m, d2 of every construction and of the catalog's best net (re-verified),
+    each as a fraction of the packing bound, with the command and the time that found the best."""
+    from . import catalog
+
+    two, three = [], []
+    for m in range(2, max_m + 1):
+        row = {"m": m, "bound": 2 ** (m + 1) / math.sqrt(3)}
+        for name in ("hammersley", "lp", "new", "gk08"):
+            row[name] = min_distance2(construction(name, m).points(), m)
+        row["published"] = max(row["new"], row["gk08"])
+        e = catalog.best(m, 2)
+        row["best"] = catalog.verify(e)[1]
+        row["method"] = e["method"].split(" (")[0]
+        row["command"], row["seconds"] = e.get("command"), _source_seconds(e)
+        two.append(row)
+    for r in table3d(2, min(max_m, 16)):
+        try:
+            e = catalog.best(r["m"], 3)
+            r["command"], r["seconds"] = e.get("command"), _source_seconds(e)
+            r["best"] = catalog.verify(e)[1]
+        except ValueError:
+            r["command"] = r["seconds"] = None
+        three.append(r)
+    return {"s2": two, "s3": three}
+
+
+def records_markdown(rec: dict) -> str:
+    def frac(d2, bound):
+        return f"{d2} ({d2 / bound:.3f})"
+
+    out = ["### (0,m,2)-nets: d2 (fraction of the hexagonal bound 2^(m+1)/√3)", "",
+           "| m | Hammersley | LP | new (paper) | Part II (gk08) | best known here | gain over published | "
+           "found by | seconds | command |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rec["s2"]:
+        gain = r["best"] - r["published"]
+        secs = "" if r["seconds"] is None else f"{r['seconds']:g}"
+        out.append(f"| {r['m']} | {frac(r['hammersley'], r['bound'])} | {frac(r['lp'], r['bound'])} | "
+                   f"{frac(r['new'], r['bound'])} | {frac(r['gk08'], r['bound'])} | **{frac(r['best'], r['bound'])}** | "
+                   f"{'+' + str(gain) if gain > 0 else gain} | {r['method']} | {secs} | `{r['command']}` |")
+    out += ["", "### (0,m,3)-nets: d2 (fraction of the FCC bound), t in brackets", "",
+            "| m | Sobol' dims 1-3 | (J, I, Pascal) | Part II (gk08) | best known here | found by | seconds | command |",
+            "|---|---|---|---|---|---|---|---|"]
+    for r in rec["s3"]:
+        b = r["packing_bound_d2"]
+        best = "" if r["best"] is None else f"**{frac(r['best'], b)}**"
+        secs = "" if r["seconds"] is None else f"{r['seconds']:g}"
+        method = (r["best_method"] or "").split(":")[0].split(" (")[0]
+        out.append(f"| {r['m']} | {frac(r['sobol3'], b)} [{r['sobol3_t']}] | {frac(r['sobol_net'], b)} "
+                   f"[{r['sobol_net_t']}] | {frac(r['gk08'], b)} [{r['gk08_t']}] | {best} | {method} | {secs} | "
+                   f"`{r['command'] or ''}` |")
+    return "\n".join(out) + "\n"
