@@ -398,6 +398,10 @@ from .improve import improve_command  # noqa: E402  (the command lives beside it
 
 cli.add_command(improve_command())
 
+from .improve_digital import improve_digital_command  # noqa: E402
+
+cli.add_command(improve_digital_command)
+
 
 def main(argv=None) -> int:
     """Entry point: every error is one line on stderr and a non-zero exit."""

@@ -167,6 +167,9 @@ def records(max_m: int = 20) -> dict:
         e = catalog.best(m, 2)
         row["best"] = catalog.verify(e)[1]
         row["method"] = e["method"].split(" (")[0]
+        if "translation-invariant" in e["method"] and "not improved" in e["method"]:
+            row["method"] = "closed-form translation-invariant net (search/shift.rs)"
+
         row["command"], row["seconds"] = e.get("command"), _source_seconds(e)
         two.append(row)
     for r in table3d(2, min(max_m, 16)):

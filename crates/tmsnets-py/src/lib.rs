@@ -3,6 +3,7 @@
 mod matrix3;
 mod permutation;
 mod anneal;
+mod digital;
 
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -283,5 +284,6 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     permutation::register(m)?;
     matrix3::register(m)?;
     anneal::register(m)?;
+    digital::register(m)?;
     Ok(())
 }

@@ -580,12 +580,17 @@ mod tests {
     #[test]
     #[ignore]
     fn profile_m8() {
+        // FLOOR=… and SAMPLE=… (shards spread evenly over the 16384 of depth 2) from the environment.
+        let env = |k: &str, d: u64| std::env::var(k).ok().and_then(|v| v.parse().ok()).unwrap_or(d);
+        let (floor, sample) = (env("FLOOR", 208), env("SAMPLE", 8) as usize);
         let s = MatrixSearch::new(8, Space::T0).unwrap();
         let sh = s.shards(2);
+        let pick: Vec<Vec<u32>> = (0..sample).map(|i| sh[i * sh.len() / sample].clone()).collect();
         let t = std::time::Instant::now();
-        let res = s.run_shards(&sh[..8.min(sh.len())], 208);
+        let res = s.run_shards(&pick, floor);
         let st = total_stats(&res);
-        println!("{:?} {:?}", t.elapsed(), &st.by_depth[..9]);
+        let best = res.iter().filter_map(|r| r.best).max();
+        println!("floor {floor}: {sample} of {} shards in {:?}, best {best:?}, nodes by depth {:?}", sh.len(), t.elapsed(), &st.by_depth[..9]);
     }
 
     #[test]

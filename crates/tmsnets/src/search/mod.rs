@@ -4,6 +4,7 @@
 //! finished ones and merges their results; the merge does not depend on the order.
 
 pub mod anneal;
+pub mod digital;
 pub mod matrix;
 pub mod matrix3;
 pub mod permutation;
