@@ -49,3 +49,19 @@ def test_best_cli_json():
         assert tn.min_distance2(pts, m) == d["d2"]
     r = subprocess.run([sys.executable, "-m", "tmsnets", "best", "--m", "40", "--json"], capture_output=True, text=True)
     assert r.returncode != 0 and r.stderr.startswith("tmsnets: error")
+
+
+def test_records_table_and_optimality_proofs():
+    from tmsnets import tables
+
+    # m = 6: the complete permutation search at floor 54 found nothing, and the catalog holds 53.
+    assert "optimal over all (0,m,2)-nets" in tables.optimality(6, 2, 53)
+    assert tables.optimality(6, 2, 52) == ""  # 52 is not the maximum
+    assert tables.optimality(7, 2, 130) == ""  # no complete search at m = 7
+    assert "matrix nets" in tables.optimality(5, 3, 82)
+    rec = tables.records(7)
+    assert [r["m"] for r in rec["s2"]] == list(range(2, 8))
+    for r in rec["s2"]:
+        assert r["best"] >= r["published"]  # the catalog never falls below the published constructions
+    md = tables.records_markdown(rec)
+    assert "| 6 |" in md and "53 (0.717)" in md

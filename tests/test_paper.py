@@ -22,7 +22,7 @@ def paper_dir(tmp_path_factory):
 FILES = ["table1.md", "table1.csv", "table1.json", "table2.md", "table2.json", "fig1_intervals.png", "fig2_tilings.png",
          "fig4_dmin.png", "fig5_spectra.png", "fig5_radial.png", "fig6.png", "fig7.png", "fig8.png", "fig9.png",
          "fig10.png", "fig11.png", "fig12-m7.png", "fig12-m8.png", "fig12-m9.png", "experiment.md",
-         "experiment_convergence.png", "index.html", "README.md"]
+         "experiment_convergence.png", "index.html", "README.md", "records.md", "records.csv"]
 
 
 def test_every_file_is_written(paper_dir):

@@ -20,7 +20,7 @@ def _write_table(out: Path, stem: str, rows: list[dict], markdown: str) -> list[
     (out / f"{stem}.md").write_text(markdown)
     (out / f"{stem}.json").write_text(json.dumps(rows, indent=1))
     with open(out / f"{stem}.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w = csv.DictWriter(f, fieldnames=list(dict.fromkeys(k for r in rows for k in r)))  # rows may differ
         w.writeheader()
         w.writerows(rows)
     return [out / f"{stem}.{ext}" for ext in ("md", "json", "csv")]
@@ -143,8 +143,11 @@ def reproduce(out: Path, max_m: int = 20, progress=print, experiment: bool = Tru
     written += _write_table(out, "catalog", cat_rows, "\n".join(cat_md) + "\n")
     t3 = tables.table3d(2, min(max_m, 16))
     written += _write_table(out, "table3d", t3, tables.table3d_markdown(t3))
-    sections.append({"title": "Beyond the paper: best known nets, and (0,m,3)-nets", "tables": ["catalog.md", "table3d.md"],
-                     "images": [], "command": "tmsnets catalog; tmsnets table3d",
+    rec = tables.records(max_m)
+    written += _write_table(out, "records", rec["s2"] + rec["s3"], tables.records_markdown(rec))
+    sections.append({"title": "Beyond the paper: best known nets, and (0,m,3)-nets",
+                     "tables": ["records.md", "catalog.md", "table3d.md"],
+                     "images": [], "command": "tmsnets records; tmsnets catalog; tmsnets table3d",
                      "text": "The catalog holds the best net of each size this project knows (verified by the tests). "
                              "The 3-D table compares Sobol' (its first three dimensions, t = 1), the (0,m,3)-net "
                              "(i/2^m, Sobol' dims 1-2), Part II's LP extension and the best found, against the FCC "

@@ -137,6 +137,40 @@ def table3d_markdown(rows: list[dict]) -> str:
     return "\n".join(out) + "\n"
 
 
+def _results_dir():
+    from pathlib import Path
+
+    for root in (Path(__file__).resolve().parents[2], Path.cwd()):
+        if (root / "results").is_dir():
+            return root / "results"
+    return None
+
+
+def optimality(m: int, s: int, d2: int) -> str:
+    """What a committed complete search proves about d2 (empty if nothing): over all (0,m,2)-nets
+    (the permutation search), or over the matrix nets with C1 = J (the 3-D search)."""
+    import json
+
+    res = _results_dir()
+    if res is None:
+        return ""
+    if s == 2:
+        for p in sorted(res.glob(f"permutation-m{m}*.json")):
+            r = json.loads(p.read_text())
+            if r.get("m") != m or not r.get("complete") or ".checkpoint" in p.name:
+                continue
+            # Found the maximum d2 itself, or found nothing above a floor just over d2.
+            if r.get("d2") == d2 or (r.get("d2") is None and r.get("floor") == d2 + 1):
+                return f"optimal over all (0,m,2)-nets (results/{p.name})"
+    else:
+        p = res / f"matrix3-t0-m{m}.json"
+        if p.exists():
+            r = json.loads(p.read_text())
+            if r.get("complete") and r.get("d2") == d2:
+                return f"optimal over (0,m,3) matrix nets with C1 = J (results/{p.name})"
+    return ""
+
+
 def _source_seconds(entry: dict) -> float | None:
     """The wall time of the run that found a catalog entry, from its committed result file."""
     import json
@@ -171,14 +205,17 @@ def records(max_m: int = 20) -> dict:
             row["method"] = "closed-form translation-invariant net (search/shift.rs)"
 
         row["command"], row["seconds"] = e.get("command"), _source_seconds(e)
+        row["proof"] = optimality(m, 2, row["best"])
         two.append(row)
     for r in table3d(2, min(max_m, 16)):
         try:
             e = catalog.best(r["m"], 3)
             r["command"], r["seconds"] = e.get("command"), _source_seconds(e)
             r["best"] = catalog.verify(e)[1]
+            r["proof"] = optimality(r["m"], 3, r["best"])
         except ValueError:
             r["command"] = r["seconds"] = None
+            r["proof"] = ""
         three.append(r)
     return {"s2": two, "s3": three}
 
@@ -189,22 +226,22 @@ def records_markdown(rec: dict) -> str:
 
     out = ["### (0,m,2)-nets: d2 (fraction of the hexagonal bound 2^(m+1)/√3)", "",
            "| m | Hammersley | LP | new (paper) | Part II (gk08) | best known here | gain over published | "
-           "found by | seconds | command |", "|---|---|---|---|---|---|---|---|---|---|"]
+           "proven | found by | seconds | command |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rec["s2"]:
         gain = r["best"] - r["published"]
         secs = "" if r["seconds"] is None else f"{r['seconds']:g}"
         out.append(f"| {r['m']} | {frac(r['hammersley'], r['bound'])} | {frac(r['lp'], r['bound'])} | "
                    f"{frac(r['new'], r['bound'])} | {frac(r['gk08'], r['bound'])} | **{frac(r['best'], r['bound'])}** | "
-                   f"{'+' + str(gain) if gain > 0 else gain} | {r['method']} | {secs} | `{r['command']}` |")
+                   f"{'+' + str(gain) if gain > 0 else gain} | {r['proof']} | {r['method']} | {secs} | `{r['command']}` |")
     out += ["", "### (0,m,3)-nets: d2 (fraction of the FCC bound), t in brackets", "",
-            "| m | Sobol' dims 1-3 | (J, I, Pascal) | Part II (gk08) | best known here | found by | seconds | command |",
-            "|---|---|---|---|---|---|---|---|"]
+            "| m | Sobol' dims 1-3 | (J, I, Pascal) | Part II (gk08) | best known here | proven | found by | seconds | command |",
+            "|---|---|---|---|---|---|---|---|---|"]
     for r in rec["s3"]:
         b = r["packing_bound_d2"]
         best = "" if r["best"] is None else f"**{frac(r['best'], b)}**"
         secs = "" if r["seconds"] is None else f"{r['seconds']:g}"
         method = (r["best_method"] or "").split(":")[0].split(" (")[0]
         out.append(f"| {r['m']} | {frac(r['sobol3'], b)} [{r['sobol3_t']}] | {frac(r['sobol_net'], b)} "
-                   f"[{r['sobol_net_t']}] | {frac(r['gk08'], b)} [{r['gk08_t']}] | {best} | {method} | {secs} | "
+                   f"[{r['sobol_net_t']}] | {frac(r['gk08'], b)} [{r['gk08_t']}] | {best} | {r['proof']} | {method} | {secs} | "
                    f"`{r['command'] or ''}` |")
     return "\n".join(out) + "\n"
