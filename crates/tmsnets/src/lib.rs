@@ -54,3 +54,37 @@ pub fn mask(m: u32) -> u32 {
         (1u32 << m) - 1
     }
 }
+
+/// The exact integer square root ⌊√v⌋: the float estimate, corrected both ways in 128-bit
+/// arithmetic (so no square overflows).
+pub fn isqrt(v: u64) -> u64 {
+    let mut r = (v as f64).sqrt() as u64;
+    while (r as u128) * (r as u128) > v as u128 {
+        r -= 1;
+    }
+    while ((r + 1) as u128) * ((r + 1) as u128) <= v as u128 {
+        r += 1;
+    }
+    r
+}
+
+#[cfg(test)]
+mod isqrt_tests {
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn isqrt_is_the_floor_of_the_square_root(v in any::<u64>()) {
+            let r = super::isqrt(v) as u128;
+            prop_assert!(r * r <= v as u128 && (r + 1) * (r + 1) > v as u128);
+        }
+    }
+
+    #[test]
+    fn isqrt_edges() {
+        for (v, r) in [(0, 0), (1, 1), (3, 1), (4, 2), (u64::MAX, u32::MAX as u64)] {
+            assert_eq!(super::isqrt(v), r);
+        }
+    }
+}
+

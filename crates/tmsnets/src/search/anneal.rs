@@ -53,6 +53,7 @@
 //! largest d2, then fewest pairs at it, then the lowest chain index. So the result depends only on
 //! (start, seed, chains, parameters, moves per chain), not on the number of threads.
 
+use crate::isqrt;
 use crate::{bail, distance, mask, Result};
 use rayon::prelude::*;
 
@@ -520,17 +521,6 @@ impl Chain {
     pub fn params(&self) -> &Params {
         &self.params
     }
-}
-
-fn isqrt(v: u64) -> u64 {
-    let mut r = (v as f64).sqrt() as u64;
-    while r * r > v {
-        r -= 1;
-    }
-    while (r + 1) * (r + 1) <= v {
-        r += 1;
-    }
-    r
 }
 
 /// Independent chains from one start net; the best over chains.

@@ -17,6 +17,7 @@
 
 use super::{ShardResult, Stats, STOP};
 use std::sync::atomic::{AtomicBool, Ordering};
+use crate::isqrt;
 use crate::f2::{cols_from_rows, rows, Basis};
 use crate::{bail, check_m, mask, Result};
 use rayon::prelude::*;
@@ -205,18 +206,6 @@ fn cell_hits(y: &[u16], dx: usize, cells: u32, t: u32, hits: &mut [u8]) -> bool 
         any |= *h;
     }
     any != 0
-}
-
-#[inline]
-fn isqrt(v: u64) -> u64 {
-    let mut r = (v as f64).sqrt() as u64;
-    while r * r > v {
-        r -= 1;
-    }
-    while (r + 1) * (r + 1) <= v {
-        r += 1;
-    }
-    r
 }
 
 impl State<'_> {

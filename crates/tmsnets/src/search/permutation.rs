@@ -24,6 +24,7 @@
 //! (values cut by the distance or net conditions never become children), `leaves` the nets.
 
 use super::{ShardResult, STOP};
+use crate::isqrt;
 use crate::{bail, Result};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -320,18 +321,6 @@ const START: [u64; 6] = [
     0x0001_0001_0001_0001,
     0x0000_0001_0000_0001,
 ];
-
-#[inline]
-fn isqrt(v: u64) -> u64 {
-    let mut r = (v as f64).sqrt() as u64;
-    while r * r > v {
-        r -= 1;
-    }
-    while (r + 1) * (r + 1) <= v {
-        r += 1;
-    }
-    r
-}
 
 struct State<'a, const W: usize> {
     stop: &'a AtomicBool,

@@ -32,6 +32,7 @@
 //! Shards are the values of g(0); they run in parallel and merge in shard order (the result does
 //! not depend on the number of threads).
 
+use crate::isqrt;
 use crate::{bail, mask, Result};
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -309,17 +310,6 @@ impl State<'_> {
             }
         }
     }
-}
-
-fn isqrt(v: u64) -> u64 {
-    let mut r = (v as f64).sqrt() as u64;
-    while r * r > v {
-        r -= 1;
-    }
-    while (r + 1) * (r + 1) <= v {
-        r += 1;
-    }
-    r
 }
 
 /// `d` with its low `b` bits reversed.
