@@ -264,3 +264,41 @@ def test_matrix3_search_resumes_and_refuses_bad_input(tmp_path):
     assert (again["d2"], again["matrices"]) == (full["d2"], full["matrices"])
     r = subprocess.run([*CLI, "search", "matrix3", "--m", "11", "--json"], capture_output=True, text=True)
     assert r.returncode == 2 and r.stderr.startswith("tmsnets: error")
+
+
+def brute_shift_family_best(m):
+    """Every translation-invariant permutation net of m by brute force: all offsets g for every (p, b)."""
+    from tmsnets.families import b_values
+    from reference import brute_t
+
+    best = 0
+    n = 2**m
+    for p in range(m):
+        for b in b_values(m, p):
+            for g in itertools.product(range(n), repeat=2**p):
+                y = [0] * n
+                for d, g0 in enumerate(g):
+                    for t in range(n >> p):
+                        y[d + (t << p)] = (g0 + ((t * b) << p)) % n
+                if len(set(y)) != n:
+                    continue
+                pts = np.stack([np.arange(n), y], axis=1)
+                if brute_t(pts, m) == 0:
+                    best = max(best, brute_d2(pts, m)[0])
+    return best
+
+
+@pytest.mark.parametrize("m", [2, 3])
+def test_shift_family_search_equals_brute_force(m):
+    r = search("shift", "--m", m, "--floor", 1)
+    assert r["complete"] and r["d2"] == brute_shift_family_best(m)
+    assert search("shift", "--m", m, "--floor", r["d2"] + 1)["d2"] is None
+
+
+def test_shift_family_search_m5_reaches_the_certified_maximum():
+    # Part II's odd-m nets are translation invariant: at m = 5 the family holds a net with d2 = 32,
+    # the maximum over all (0,5,2)-nets (the permutation search).
+    r = search("shift", "--m", 5, "--floor", 1)
+    assert r["d2"] == 32 and r["complete"] and r["stats"]["families"] == r["stats"]["of"]
+    pts = np.stack([np.arange(32), r["nets"][0]], axis=1)
+    assert tn.t_value(pts, 5) == 0 and tn.min_distance2(pts, 5) == 32

@@ -307,6 +307,38 @@ def search_matrix3(m, threads, floor, depth, batch, checkpoint, resume, dask, no
     _run_search(spec, threads, checkpoint, resume, dask, no_progress, output, as_json)
 
 
+@search.command("shift")
+@click.option("--m", type=int, required=True)
+@click.option("--floor", type=int, default=None,
+              help="keep only nets with d2 >= FLOOR (default: the catalog's best d2 of that size)")
+@click.option("--p", "ps", type=int, multiple=True, help="only these p (repeatable; default: all)")
+@click.option("--node-limit", type=int, default=None, help="nodes per shard of a family (cut short: incomplete)")
+@click.option("--threads", type=int, default=None, help="worker threads (default: all cores)")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="also write the JSON here")
+@click.option("--no-progress", is_flag=True, help="no progress lines on stderr")
+@click.option("--json", "as_json", is_flag=True, help="print the result as one JSON object")
+def search_shift(m, floor, ps, node_limit, threads, output, no_progress, as_json):
+    """Every (0,m,2)-net invariant under a torus translation (2^p, b*2^p): the best with d2 >= FLOOR."""
+    from . import catalog, families
+
+    set_threads(threads)
+    if floor is None:
+        floor = catalog.best(m, 2)["d2"]
+    result = families.search(m, floor, node_limit, list(ps) or None,
+                             progress=None if no_progress else (lambda line: click.echo(line, err=True)))
+    result["command"] = "tmsnets " + " ".join(sys.argv[1:])
+    if output:
+        Path(output).write_text(json.dumps(result) + "\n")
+    if as_json:
+        click.echo(json.dumps(result))
+    else:
+        click.echo(f"m = {m}: best translation-invariant net with d2 >= {floor}: {result['d2']} "
+                   f"(complete = {result['complete']}, {result['stats']['families']} families, "
+                   f"{result['stats']['seconds']} s)")
+    if not result["complete"] and not node_limit:
+        sys.exit(130)
+
+
 def _known_floor3(m: int) -> int:
     """The best d2 of a known (0,m,3)-net with C1 = J: a floor the maximum cannot lie below."""
     from . import catalog

@@ -131,11 +131,10 @@ fn shift_search(
     if let Some(low) = low {
         s = s.with_low(low).map_err(err)?;
     }
-    let r = py.detach(|| s.run(floor, node_limit, &STOP_SHIFT));
+    // The driver's stop flag: Ctrl-C (through `request_stop`) ends the family early, incomplete.
+    let r = py.detach(|| s.run(floor, node_limit, tmsnets::search::stop_flag()));
     Ok((r.best, r.y, r.nodes, r.complete))
 }
-
-static STOP_SHIFT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// The closed-form shift-invariant (0,m,2)-net for odd m (d2 = 2^m + 2 for m ≥ 11), or None.
 #[pyfunction]

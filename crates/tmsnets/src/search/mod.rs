@@ -23,6 +23,11 @@ pub fn clear_stop() {
     STOP.store(false, Ordering::Relaxed);
 }
 
+/// The stop flag itself, for searches that take it as an argument.
+pub fn stop_flag() -> &'static AtomicBool {
+    &STOP
+}
+
 #[inline]
 pub fn stop_requested() -> bool {
     STOP.load(Ordering::Relaxed)
