@@ -996,3 +996,10 @@ def test_error_write_unwritable_path(tmp_path):
     with pytest.raises(FormatError) as ei:
         write_matrices(str(tmp_path / "no" / "such" / "dir" / "x"), 3, [[4, 2, 1]], "dnet")
     assert "cannot write" in one_line_error(ei)
+
+
+def test_utk_single_line_matrix(write):
+    # One line: one matrix of size √(entries); the 1×1 case ("0") used to need m (found by hypothesis).
+    for text, want in (("0\n", (1, [[0]])), ("1\n", (1, [[1]])), ("1 0 0 1\n", (2, [[2, 1]]))):
+        path = write("utk.txt", text)
+        assert read_matrices(path, fmt="utk") == want, text

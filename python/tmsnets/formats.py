@@ -697,6 +697,8 @@ def _parse_utk(text, where, m_req, s_req):
             size = width                     # one matrix row per line
         elif math.isqrt(width) ** 2 == width:
             size = math.isqrt(width)         # one matrix per line
+    elif len(lines) == 1 and math.isqrt(len(entries)) ** 2 == len(entries):
+        size = math.isqrt(len(entries))      # a single matrix on one line (1×1 reads either way)
     if size is None:
         if m_req is None:
             raise FormatError(f"{where}: the matrix size is not visible in the file layout; pass m")
