@@ -15,7 +15,8 @@
 //! - `AnyT`: every invertible C2 (Table 2; a singular C2 repeats y values).
 //! - `Restricted`: Sect. 3.2: C2 = [u; l C^(m−2) r; b] with the inner matrix fixed, t = 0.
 
-use super::{ShardResult, Stats, STOP};
+use super::conditions::Conditions;
+use super::{ShardResult, STOP};
 use std::sync::atomic::{AtomicBool, Ordering};
 use crate::isqrt;
 use crate::f2::{cols_from_rows, rows, Basis};
@@ -312,28 +313,7 @@ impl State<'_> {
                         cut |= 1 << combo;
                     }
                 }
-                let (iv, jv) = (i as u32, j as u32);
-                let ok = match cut {
-                    0 => true,
-                    0b1111 => false,
-                    // bi = bj cuts: need v·(i^j) = 1.
-                    0b1001 => cond.add(iv ^ jv, 1),
-                    // bi ≠ bj cuts: need v·(i^j) = 0.
-                    0b0110 => cond.add(iv ^ jv, 0),
-                    // bi = 0 cuts (combos 00, 01): need v·i = 1; and so on.
-                    0b0011 => cond.add(iv, 1),
-                    0b1100 => cond.add(iv, 0),
-                    0b0101 => cond.add(jv, 1),
-                    0b1010 => cond.add(jv, 0),
-                    // Three combinations cut: the fourth (a, b) is forced.
-                    0b1110 => cond.add(iv, 0) && cond.add(jv, 0),
-                    0b1101 => cond.add(iv, 0) && cond.add(jv, 1),
-                    0b1011 => cond.add(iv, 1) && cond.add(jv, 0),
-                    0b0111 => cond.add(iv, 1) && cond.add(jv, 1),
-                    // One combination cuts: not affine; the full check of the child handles it.
-                    _ => true,
-                };
-                if !ok {
+                if !cond.add_pair(cut, i as u32, j as u32) {
                     self.hits = hits;
                     return None;
                 }
@@ -386,59 +366,12 @@ impl State<'_> {
     }
 }
 
-/// A system of linear equations v·z = r over F2, kept in echelon form (pivot = top bit of z).
-#[derive(Default)]
-struct Conditions {
-    z: [u32; 32],
-    r: [u8; 32],
-    used: u32,
-}
-
-impl Conditions {
-    /// Add v·z = r; false if the system becomes inconsistent.
-    #[inline]
-    fn add(&mut self, mut z: u32, mut r: u8) -> bool {
-        while z != 0 {
-            let p = 31 - z.leading_zeros();
-            if self.used >> p & 1 == 0 {
-                self.z[p as usize] = z;
-                self.r[p as usize] = r;
-                self.used |= 1 << p;
-                return true;
-            }
-            z ^= self.z[p as usize];
-            r ^= self.r[p as usize];
-        }
-        r == 0
-    }
-
-    #[inline]
-    fn holds(&self, v: u32) -> bool {
-        let mut u = self.used;
-        while u != 0 {
-            let p = u.trailing_zeros() as usize;
-            u &= u - 1;
-            if ((v & self.z[p]).count_ones() as u8 & 1) != self.r[p] {
-                return false;
-            }
-        }
-        true
-    }
-}
-
 /// The map C2 → J·C2⁻¹·J: swapping the two axes of the net (C2, J) and renumbering its points
 /// (C1·D, C2·D with D = C2⁻¹·J generate the same set). It keeps t and every toroidal distance.
 pub fn swap_axes(c2: &[u32], m: u32) -> Result<Vec<u32>> {
     let j = crate::f2::anti_identity(m);
     let inv = crate::f2::inverse(c2, m)?;
     Ok(crate::f2::mul(&crate::f2::mul(&j, &inv, m), &j, m))
-}
-
-/// Total counters of a set of results.
-pub fn total_stats(results: &[ShardResult<Vec<u32>>]) -> Stats {
-    let mut s = Stats::default();
-    results.iter().for_each(|r| s.add(&r.stats));
-    s
 }
 
 #[cfg(test)]
@@ -577,7 +510,7 @@ mod tests {
         let pick: Vec<Vec<u32>> = (0..sample).map(|i| sh[i * sh.len() / sample].clone()).collect();
         let t = std::time::Instant::now();
         let res = s.run_shards(&pick, floor);
-        let st = total_stats(&res);
+        let st = crate::search::total_stats(&res);
         let best = res.iter().filter_map(|r| r.best).max();
         println!("floor {floor}: {sample} of {} shards in {:?}, best {best:?}, nodes by depth {:?}", sh.len(), t.elapsed(), &st.by_depth[..9]);
     }

@@ -35,7 +35,8 @@
 //! For larger m the same tree gives a heuristic (`probe`: random child order, a node budget), and
 //! `climb`/`anneal` search locally; see the end of the file.
 
-use super::{ShardResult, Stats, STOP};
+use super::conditions::Conditions;
+use super::{ShardResult, STOP};
 use crate::distance::min_distance2;
 use crate::f2::{anti_identity, cols_from_rows, inverse, mul};
 use crate::net::DigitalNet;
@@ -276,85 +277,6 @@ fn annihilator(vecs: &[u32], e: u32) -> Option<u32> {
     Some(z)
 }
 
-/// A system of linear equations v·z = r over F2, in echelon form (pivot = top bit of z).
-#[derive(Clone, Default)]
-struct Conditions {
-    z: [u32; 32],
-    r: [u8; 32],
-    used: u32,
-}
-
-impl Conditions {
-    /// Add v·z = r; false if the system becomes inconsistent.
-    #[inline]
-    fn add(&mut self, mut z: u32, mut r: u8) -> bool {
-        while z != 0 {
-            let p = 31 - z.leading_zeros();
-            if self.used >> p & 1 == 0 {
-                self.z[p as usize] = z;
-                self.r[p as usize] = r;
-                self.used |= 1 << p;
-                return true;
-            }
-            z ^= self.z[p as usize];
-            r ^= self.r[p as usize];
-        }
-        r == 0
-    }
-
-    fn rank(&self) -> u32 {
-        self.used.count_ones()
-    }
-
-    /// Every v in [0, 2^m) satisfying the system, in increasing order.
-    fn solutions(&self, m: u32) -> Vec<u32> {
-        // Back-substitute into reduced form: no pivot bit in another equation.
-        let (mut z, mut r) = (self.z, self.r);
-        let mut u = self.used;
-        while u != 0 {
-            let p = u.trailing_zeros() as usize;
-            u &= u - 1;
-            let mut hi = self.used & !mask(p as u32 + 1);
-            while hi != 0 {
-                let q = hi.trailing_zeros() as usize;
-                hi &= hi - 1;
-                if z[q] >> p & 1 == 1 {
-                    z[q] ^= z[p];
-                    r[q] ^= r[p];
-                }
-            }
-        }
-        let mut v0 = 0u32;
-        let mut u = self.used;
-        while u != 0 {
-            let p = u.trailing_zeros();
-            u &= u - 1;
-            v0 |= (r[p as usize] as u32) << p;
-        }
-        let free: Vec<u32> = (0..m).filter(|&f| self.used >> f & 1 == 0).collect();
-        let gens: Vec<u32> = free
-            .iter()
-            .map(|&f| {
-                let mut g = 1u32 << f;
-                let mut u = self.used;
-                while u != 0 {
-                    let p = u.trailing_zeros();
-                    u &= u - 1;
-                    if z[p as usize] >> f & 1 == 1 {
-                        g |= 1 << p;
-                    }
-                }
-                g
-            })
-            .collect();
-        let mut out: Vec<u32> = (0u32..1 << gens.len())
-            .map(|s| gens.iter().enumerate().filter(|(b, _)| s >> b & 1 == 1).fold(v0, |acc, (_, &g)| acc ^ g))
-            .collect();
-        out.sort_unstable();
-        out
-    }
-}
-
 struct State<'a> {
     s: &'a Matrix3Search,
     stop: &'a AtomicBool,
@@ -534,23 +456,7 @@ impl State<'_> {
                         cutmask |= 1 << combo;
                     }
                 }
-                let (iv, jv) = (i as u32, j as u32);
-                let fine = match cutmask {
-                    0 => true,
-                    0b1111 => false,
-                    0b1001 => cond.add(iv ^ jv, 1),
-                    0b0110 => cond.add(iv ^ jv, 0),
-                    0b0011 => cond.add(iv, 1),
-                    0b1100 => cond.add(iv, 0),
-                    0b0101 => cond.add(jv, 1),
-                    0b1010 => cond.add(jv, 0),
-                    0b1110 => cond.add(iv, 0) && cond.add(jv, 0),
-                    0b1101 => cond.add(iv, 0) && cond.add(jv, 1),
-                    0b1011 => cond.add(iv, 1) && cond.add(jv, 0),
-                    0b0111 => cond.add(iv, 1) && cond.add(jv, 1),
-                    _ => true,
-                };
-                if !fine {
+                if !cond.add_pair(cutmask, i as u32, j as u32) {
                     ok = false;
                     break 'dx;
                 }
@@ -659,13 +565,6 @@ pub fn evaluate(cols: &[u32], m: u32) -> Result<(u32, u64, u64)> {
     let t = digital_t(&net);
     let md = min_distance2(&net.points(), 3, m, true)?;
     Ok((t, md.d2, md.count))
-}
-
-/// Total counters of a set of results.
-pub fn total_stats(results: &[ShardResult<Vec<u32>>]) -> Stats {
-    let mut s = Stats::default();
-    results.iter().for_each(|r| s.add(&r.stats));
-    s
 }
 
 // ---------------------------------------------------------------------------------------------

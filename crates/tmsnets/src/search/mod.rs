@@ -4,6 +4,7 @@
 //! finished ones and merges their results; the merge does not depend on the order.
 
 pub mod anneal;
+mod conditions;
 pub mod digital;
 pub mod matrix;
 pub mod matrix3;
@@ -110,4 +111,11 @@ pub fn merge<T: Clone>(results: &[ShardResult<T>]) -> ShardResult<T> {
         }
     }
     out
+}
+
+/// Total counters of a set of shard results.
+pub fn total_stats<T>(results: &[ShardResult<T>]) -> Stats {
+    let mut s = Stats::default();
+    results.iter().for_each(|r| s.add(&r.stats));
+    s
 }
