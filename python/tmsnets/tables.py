@@ -174,17 +174,12 @@ def optimality(m: int, s: int, d2: int) -> str:
 def _source_seconds(entry: dict) -> float | None:
     """The wall time of the run that found a catalog entry, from its committed result file."""
     import json
-    from pathlib import Path
 
-    src = entry.get("source")
-    if not src:
+    src, res = entry.get("source"), _results_dir()
+    if not src or res is None or not (res.parent / src).exists():
         return None
-    for root in (Path(__file__).resolve().parents[2], Path.cwd()):
-        p = root / src
-        if p.exists():
-            r = json.loads(p.read_text())
-            return r.get("seconds", r.get("stats", {}).get("seconds"))
-    return None
+    r = json.loads((res.parent / src).read_text())
+    return r.get("seconds", r.get("stats", {}).get("seconds"))
 
 
 def records(max_m: int = 20) -> dict:
