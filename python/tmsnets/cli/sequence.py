@@ -1,5 +1,5 @@
 """Command line of the progressive (0,2)-sequences: `tmsnets analyze --sequence FILE` and the
-`tmsnets sequence` group (best, export)."""
+`tmsnets sequence` group (best, export, order, build)."""
 from __future__ import annotations
 
 import json
@@ -9,7 +9,9 @@ from pathlib import Path
 import click
 
 from tmsnets.io import points as pointsio
+from tmsnets import catalog
 from tmsnets.sequence import BITS, EXPORT_FORMATS, analyze_sequence, best, export, read_sequence
+from tmsnets.sequence.order import order_net
 
 from .sequence_build import build as build_command
 
@@ -79,3 +81,39 @@ def export_cmd(fmt, m, name, output):
     """Every shipped set in one file: a C header `uint32_t name[sets][points][2]` (pbrt-v4's PMJ02BN
     shape and encoding: value · 2^-32 is the coordinate), a (sets, points, 2) .npy, or JSON."""
     export(fmt, output if output else sys.stdout, m=int(m), name=name)
+
+
+@sequence_group.command("order")
+@click.option("--m", type=int, default=None, help="order the catalog's best (0,m,2)-net")
+@click.option("--input", "input_", type=click.Path(exists=True, dir_okay=False), default=None,
+              help="order the net in this point file instead (as for `analyze --sequence`)")
+@click.option("--bits", type=int, default=None, help="the input's grid: integers below 2^bits (default m for --m, 32 for --input)")
+@click.option("--format", "fmt", type=click.Choice(POINT_FORMATS), default="json", show_default=True)
+@click.option("--json", "as_json", is_flag=True, help="print the prefixes' r_k as JSON")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="write the ordered sequence here")
+def order_cmd(m, input_, bits, fmt, as_json, output):
+    """The best progressive order of a (0,m,2)-net: every aligned block a net, the prefixes' smallest
+    r_k as large as any order of this net allows; or why the net has no such order."""
+    if (m is None) == (input_ is None):
+        raise click.UsageError("give exactly one of --m and --input")
+    if m is not None:
+        entry = catalog.best(m)
+        pts, bits, source = catalog.entry_points(entry), m if bits is None else bits, f"catalog m={m}"
+    else:
+        bits = BITS if bits is None else bits
+        pts, source = read_sequence(input_, bits), str(input_)
+    o = order_net(pts, bits)
+    r = [round(v, 6) for v in o.r]
+    if output:
+        if fmt == "json":
+            Path(output).write_text(json.dumps({"m": len(r), "bits": BITS, "source": source,
+                                                "points": o.points.tolist()}) + "\n")
+        else:
+            pointsio.write_points(o.points, BITS, fmt, output, True)
+    if as_json:
+        click.echo(json.dumps({"source": source, "m": len(r), "r": r, "min_r": min(r), "optimal": o.optimal}))
+    else:
+        click.echo(f"{source}: ordered into a (0,2)-sequence ({'best order of this net' if o.optimal else 'greedy where a block had several splits'})")
+        click.echo("| k | r_k |\n|---|---|")
+        for k, v in enumerate(r, 1):
+            click.echo(f"| {k} | {v:.4f} |")
