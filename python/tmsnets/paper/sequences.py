@@ -1,7 +1,7 @@
 """The comparison for `tmsnets paper`: r_k of every prefix of 2^k points (k = 1..16) and the worst
 d_min·√n over all prefixes, for the shipped sets against pmj02, pmj02bn, Sobol' (plain, Owen) and
 the catalog's fixed-size net read as a sequence; a Markdown table, a figure of r_k, and radial power
-spectra of a few prefixes."""
+spectra of a few prefixes; and the catalog's nets in the best progressive order they allow."""
 from __future__ import annotations
 
 import math
@@ -12,6 +12,7 @@ import numpy as np
 from .. import catalog
 from ..sequence.analysis import BITS, analyze_sequence
 from ..sequence.baselines import baseline
+from ..sequence.order import NotOrderable, order_net
 from ..sequence.sets import available_sets, load_set
 from .figures import periodogram, plt, radial_stats
 
@@ -102,6 +103,26 @@ def _figure_spectra(seqs: dict[str, np.ndarray], ks, path: Path) -> Path:
     return path
 
 
+def ordered_catalog(max_m: int = 11) -> str:
+    """A Markdown table: for each m, the catalog's best net in the best order that makes it a
+    (0,2)-sequence (sequence/order.py), or why it has none."""
+    lines = ["| m | catalog r | orderable | best order's r_k, k = 1..m | smallest |", "|---|---|---|---|---|"]
+    for m in range(2, max_m + 1):
+        pts = catalog.entry_points(catalog.best(m))
+        full = catalog.packing_fraction(catalog.best(m)["d2"], m)
+        try:
+            o = order_net(pts, m)
+        except NotOrderable as e:
+            lines.append(f"| {m} | {full:.3f} | no: {e} | — | — |")
+            continue
+        lines.append(f"| {m} | {full:.3f} | {'yes, forced' if o.optimal else 'yes, greedy'} | {' '.join(f'{v:.3f}' for v in o.r)} | {min(o.r):.3f} |")
+    return ("The catalog's nets as sequences: every order of a net whose aligned blocks are all nets is a 2-colouring "
+            "of the graph joining the two points of each elementary interval of volume 2^-(k-1); where it is connected (forced) "
+            "the order is fixed up to which half comes first, and `tmsnets sequence order` tries every such choice. "
+            "Even m: the record nets have no such order at all; odd m: the forced halves of a square-like net are "
+            "rectangular, so r halves at each level below the full net.\n\n" + "\n".join(lines) + "\n")
+
+
 def compare(out_dir, max_k: int = 16, seed: int = 0, spectrum_ks=(8, 10, 12), progress=None) -> dict:
     """Write sequence_rk.md, sequence_rk.png and sequence_spectra.png to `out_dir`; return the rows and paths."""
     out = Path(out_dir)
@@ -109,7 +130,8 @@ def compare(out_dir, max_k: int = 16, seed: int = 0, spectrum_ks=(8, 10, 12), pr
     seqs = sequences(max_k, seed)
     table = rows(seqs, progress)
     md = out / "sequence_rk.md"
-    md.write_text("# Progressive (0,2)-sequences: r_k of every power-of-two prefix\n\n" + markdown(table))
+    md.write_text("# Progressive (0,2)-sequences: r_k of every power-of-two prefix\n\n" + markdown(table)
+                  + "\n" + ordered_catalog(min(11, max_k)))
     paths = [md, _figure_rk(table, out / "sequence_rk.png"),
              _figure_spectra({n: p for n, p in seqs.items()
                               if not n.startswith("tmsnets set") or n == "tmsnets set 0"},
