@@ -1,8 +1,8 @@
 """The search driver: shards, progress, checkpoints, Ctrl-C, deterministic merge, Dask.
 
 A search tree is cut into shards (disjoint prefixes, enumerated in a fixed order). Shards run in
-batches of a fixed size, each batch in parallel on all cores (rayon, in the Rust core) or as tasks on
-Dask workers. Pruning never drops a candidate whose d2 reaches the floor, so the answer — the largest
+batches of a fixed size, each batch in parallel on all cores (rayon, in the Rust core; two batches in
+flight, so no core waits for a batch's last shard) or as tasks on Dask workers. Pruning never drops a candidate whose d2 reaches the floor, so the answer — the largest
 d2 and every optimum — is the same for any number of threads or machines and any batch order; only the
 node counts depend on how early good floors are found.
 
@@ -18,6 +18,8 @@ import signal
 import sys
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import TimeoutError as FuturesTimeout
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -254,23 +256,53 @@ def run(spec: SearchSpec, *, checkpoint: str | Path | None = None, resume: bool 
             if dask:
                 _run_dask(spec, plan, batches, state, dask, ckpt, bar, start, sigint)
             else:
-                for batch in batches:
-                    floor = max(spec.floor, state.best or 0)
-                    results = call_in_thread(run_batch, spec, [plan[i] for i in batch], floor, sigint.token)
-                    for i, r in zip(batch, results):
-                        state.add(i, r)
-                    state.seconds = time.time() - start
-                    if ckpt:
-                        save_checkpoint(ckpt, state)
-                    bar.update(sum(1 for i in batch if state.done[i]), state)
-                    if sigint.requested:
-                        raise Interrupted(state, ckpt)
+                _run_local(spec, plan, batches, state, ckpt, bar, start, sigint)
     finally:
         bar.close()
     state.seconds = time.time() - start
     if ckpt:
         save_checkpoint(ckpt, state)
     return finish(spec, state)
+
+
+def _run_local(spec, plan, batches, state, ckpt, bar, start, sigint):
+    """Two batches in flight, so that the core left idle by a batch's last shard already works on the
+    next one. Batch j ≥ 2 is given the best after batches 0..j-2 (it is submitted once batch j-2 is
+    added; batch 1 waits for batch 0), never whatever happens to have finished: node counts stay a
+    function of the input."""
+    in_flight = []  # (batch, future), oldest first
+
+    def collect():
+        batch, future = in_flight.pop(0)
+        while True:  # wait in short steps so that the main thread can take Ctrl-C
+            try:
+                results = future.result(timeout=0.1)
+                break
+            except FuturesTimeout:
+                continue
+        for i, r in zip(batch, results):
+            state.add(i, r)
+        state.seconds = time.time() - start
+        if ckpt:
+            save_checkpoint(ckpt, state)
+        bar.update(sum(1 for i in batch if state.done[i]), state)
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        try:
+            for j, batch in enumerate(batches):
+                if len(in_flight) == 2 or j == 1:  # the first batch alone: its best is the next floors' start
+                    collect()
+                if sigint.requested:
+                    break
+                floor = max(spec.floor, state.best or 0)
+                in_flight.append((batch, pool.submit(run_batch, spec, [plan[i] for i in batch], floor, sigint.token)))
+            while in_flight:
+                collect()
+        finally:
+            if in_flight:  # an error: stop the running batch before leaving
+                sigint.token.stop()
+    if sigint.requested:
+        raise Interrupted(state, ckpt)
 
 
 def _run_dask(spec, plan, batches, state, address, ckpt, bar, start, sigint):
