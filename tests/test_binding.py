@@ -150,3 +150,29 @@ def test_type_stubs_cover_the_core():
     stubbed = {n.name for n in tree.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
     public = {n for n in dir(_core) if not n.startswith("_")}
     assert stubbed == public, (sorted(public - stubbed), sorted(stubbed - public))
+
+
+def _annealers():
+    """One constructor per annealer class, from a small valid start."""
+    pts = tn.construction("gk08", 4).points()
+    return {
+        "Annealer": lambda **kw: _core.Annealer(4, pts[:, 1].tolist(), **kw),
+        "FlipAnnealer": lambda **kw: _core.FlipAnnealer(4, 2, pts.ravel().tolist(), **kw),
+        "SequenceOptimizer": lambda **kw: _core.SequenceOptimizer(4, **kw),
+    }
+
+
+@pytest.mark.parametrize("name", ["Annealer", "FlipAnnealer", "SequenceOptimizer"])
+def test_annealer_options_are_keywords(name):
+    """The annealers' options: None is the core's default, an unknown keyword a TypeError, a bad value a
+    ValueError with the reason."""
+    make = _annealers()[name]
+    assert make(t_hi=None, cycle=None).params == make().params
+    given = make(cycle=77, focus=0.5).params
+    assert 77 in given and 0.5 in given and given != make().params
+    with pytest.raises(TypeError, match="unexpected keyword argument 'cycles'"):
+        make(cycles=10)
+    with pytest.raises(TypeError, match="cycle"):
+        make(cycle="many")
+    with pytest.raises(ValueError, match="focus in \\[0, 1\\]"):
+        make(focus=2.0)

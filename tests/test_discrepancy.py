@@ -52,6 +52,11 @@ def exact_fraction(x, method):
 
     pairs = sum(prod(pair(a, b) for a, b in zip(f[i], f[j])) for i in range(n) for j in range(n)) / n**2
     singles = sum(prod(single(a) for a in f[i]) for i in range(n)) / n
+    return from_means(method, s, singles, pairs)
+
+
+def from_means(method, s, singles, pairs):
+    """The discrepancy from the exact mean single and pair terms (scipy's definitions; L2-star is the root)."""
     if method == "CD":
         return float(Fraction(13, 12) ** s - 2 * singles + pairs)
     if method == "WD":
@@ -83,13 +88,7 @@ def exact_grid(a, m, method):
     assert (16 * X * X) ** s * n < 2**62 and (128 * X * X) ** s < 2**62, "int64 would overflow"
     pairs = Fraction(sum(int(r) for r in np.prod(k, axis=2).sum(axis=1)), (8 * X * X) ** s * n * n)
     singles = Fraction(0) if g is None else Fraction(sum(int(v) for v in np.prod(g, axis=1)), (48 * X * X) ** s * n)
-    if method == "CD":
-        return float(Fraction(13, 12) ** s - 2 * singles + pairs)
-    if method == "WD":
-        return float(pairs - Fraction(4, 3) ** s)
-    if method == "MD":
-        return float(Fraction(19, 12) ** s - 2 * singles + pairs)
-    return float(Fraction(1, 3) ** s - Fraction(2) ** (1 - s) * singles + pairs) ** 0.5
+    return from_means(method, s, singles, pairs)
 
 
 def rel(a, b):

@@ -1,10 +1,11 @@
 //! Bindings of the simulated annealing over permutation (0,m,2)-nets (`tmsnets::search::anneal`)
 //! and of the exhaustive search over translation-invariant nets (`tmsnets::search::shift`).
 
-use pyo3::exceptions::PyValueError;
+use crate::annealing::Options;
 use crate::err;
 use pyo3::prelude::*;
-use tmsnets::search::anneal::{self, Params};
+use pyo3::types::PyDict;
+use tmsnets::search::anneal::{self, Moves, Params};
 use tmsnets::search::shift;
 
 
@@ -16,36 +17,12 @@ pub struct PyAnnealer {
 }
 
 crate::annealing::annealer_class!(PyAnnealer {
+    /// Options (keywords, None for the default): penalty ("count", "linear", "quadratic"), t_hi,
+    /// t_lo, cycle, focus, restore, flip.
     #[new]
-    #[pyo3(signature = (m, y, seed=0, chains=2, penalty="quadratic", t_hi=None, t_lo=None, cycle=None, focus=None, restore=None, flip=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        m: u32,
-        y: Vec<u32>,
-        seed: u64,
-        chains: usize,
-        penalty: &str,
-        t_hi: Option<f64>,
-        t_lo: Option<f64>,
-        cycle: Option<u64>,
-        focus: Option<f64>,
-        restore: Option<f64>,
-        flip: Option<f64>,
-    ) -> PyResult<Self> {
-        let d = Params::default();
-        let p = Params {
-            penalty: crate::annealing::penalty(penalty)?,
-            t_hi: t_hi.unwrap_or(d.t_hi),
-            t_lo: t_lo.unwrap_or(d.t_lo),
-            cycle: cycle.unwrap_or(d.cycle),
-            focus: focus.unwrap_or(d.focus),
-            restore: restore.unwrap_or(d.restore),
-            flip: flip.unwrap_or(d.flip),
-        };
-        if !(p.t_hi >= 0.0 && p.t_lo >= 0.0 && (0.0..=1.0).contains(&p.focus) && (0.0..=1.0).contains(&p.restore) && (0.0..=1.0).contains(&p.flip) && p.cycle > 0) {
-            return Err(PyValueError::new_err("temperatures must be ≥ 0, focus, restore and flip in [0, 1], cycle > 0"));
-        }
+    #[pyo3(signature = (m, y, seed=0, chains=2, **options))]
+    fn new(py: Python<'_>, m: u32, y: Vec<u32>, seed: u64, chains: usize, options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let p = Options::new(options)?.params(Params::default(), |o, d| Ok(Moves { flip: o.get("flip", d.flip)? }))?;
         let inner = py.detach(|| anneal::Annealer::new(m, y, seed, chains, p)).map_err(err)?;
         Ok(PyAnnealer { inner })
     }
@@ -53,8 +30,8 @@ crate::annealing::annealer_class!(PyAnnealer {
     /// (penalty, t_hi, t_lo, cycle, focus, restore, flip) as used.
     #[getter]
     fn params(&self) -> (String, f64, f64, u64, f64, f64, f64) {
-        let p = self.inner.chains[0].params();
-        (p.penalty.name().to_string(), p.t_hi, p.t_lo, p.cycle, p.focus, p.restore, p.flip)
+        let (p, t) = (&self.inner.chains[0].core.params, &self.inner.chains[0].core.params.schedule);
+        (p.penalty.name().to_string(), t.t_hi, t.t_lo, t.cycle, t.focus, p.restore, p.moves.flip)
     }
 
     #[getter]

@@ -1,12 +1,55 @@
-//! What the two annealer bindings (anneal.rs, flip.rs) share: the penalty by name, and the methods
-//! of a class wrapping a `tmsnets::search::annealing::Annealer` (run, best, status, moves).
+//! What the annealer bindings (anneal.rs, flip.rs, sequence_build.rs) share: their keyword options
+//! (the schedule, the penalty by name), and the methods of a class wrapping a
+//! `tmsnets::search::annealing::Annealer` (run, best, status, moves).
 
-use pyo3::PyResult;
-use tmsnets::search::annealing::Penalty;
+use pyo3::exceptions::PyTypeError;
+use pyo3::conversion::FromPyObjectOwned;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use tmsnets::search::annealing::{Params, Penalty, Schedule};
 
-/// The penalty named `name` (ValueError if there is none).
-pub(crate) fn penalty(name: &str) -> PyResult<Penalty> {
-    Penalty::parse(name).map_err(crate::err)
+/// The keyword options of an annealer's constructor (`**options`), taken by name: an absent one or
+/// None is the core's default, and `done` refuses any keyword left over.
+pub(crate) struct Options<'py>(Option<Bound<'py, PyDict>>);
+
+impl<'py> Options<'py> {
+    /// A copy of the keywords given (so that taking them leaves the caller's dict alone).
+    pub(crate) fn new(kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Self> {
+        Ok(Options(kwargs.map(|d| d.copy()).transpose()?))
+    }
+
+    /// The option `name`, or `default` if it is absent or None.
+    pub(crate) fn get<T: FromPyObjectOwned<'py>>(&self, name: &str, default: T) -> PyResult<T> {
+        let Some(d) = &self.0 else { return Ok(default) };
+        let Some(v) = d.get_item(name)? else { return Ok(default) };
+        d.del_item(name)?;
+        if v.is_none() {
+            return Ok(default);
+        }
+        v.extract::<T>().map_err(|e| PyTypeError::new_err(format!("{name}: {}", Into::<PyErr>::into(e))))
+    }
+
+    /// t_hi, t_lo, cycle and focus.
+    pub(crate) fn schedule(&self, d: Schedule) -> PyResult<Schedule> {
+        Ok(Schedule { t_hi: self.get("t_hi", d.t_hi)?, t_lo: self.get("t_lo", d.t_lo)?, cycle: self.get("cycle", d.cycle)?, focus: self.get("focus", d.focus)? })
+    }
+
+    /// A net annealer's parameters: penalty (by name), the schedule, restore, and the moves' own
+    /// from `moves`; then `done`.
+    pub(crate) fn params<M>(self, d: Params<M>, moves: impl FnOnce(&Self, M) -> PyResult<M>) -> PyResult<Params<M>> {
+        let penalty = Penalty::parse(&self.get("penalty", d.penalty.name().to_string())?).map_err(crate::err)?;
+        let p = Params { penalty, schedule: self.schedule(d.schedule)?, restore: self.get("restore", d.restore)?, moves: moves(&self, d.moves)? };
+        self.done()?;
+        Ok(p)
+    }
+
+    /// TypeError if a keyword was given that no option took.
+    pub(crate) fn done(self) -> PyResult<()> {
+        match self.0.and_then(|d| d.keys().iter().next()) {
+            Some(k) => Err(PyTypeError::new_err(format!("unexpected keyword argument {}", k.repr()?))),
+            None => Ok(()),
+        }
+    }
 }
 
 /// `#[pymethods] impl $class { ... }`: the methods given, plus those every annealer class has

@@ -1,10 +1,11 @@
 //! Bindings of the simulated annealing with nested digit flips over (0,m,s)-nets, s = 2 or 3
 //! (`tmsnets::search::flip`).
 
+use crate::annealing::Options;
 use crate::err;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use tmsnets::search::flip::{self, Params};
+use pyo3::types::PyDict;
+use tmsnets::search::flip::{self, Moves, Params};
 
 /// Independent seeded chains started from one (0,m,s)-net (row-major points, s = 2 or 3);
 /// `run(moves)` advances every chain (in parallel, GIL released), `best()` is the best net.
@@ -14,39 +15,12 @@ pub struct PyFlipAnnealer {
 }
 
 crate::annealing::annealer_class!(PyFlipAnnealer {
+    /// Options (keywords, None for the default): penalty ("count", "linear", "quadratic"), t_hi,
+    /// t_lo, cycle, focus, restore, bias, gap.
     #[new]
-    #[pyo3(signature = (m, s, points, seed=0, chains=1, penalty="quadratic", t_hi=None, t_lo=None, cycle=None, focus=None, restore=None, bias=None, gap=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        m: u32,
-        s: usize,
-        points: Vec<u32>,
-        seed: u64,
-        chains: usize,
-        penalty: &str,
-        t_hi: Option<f64>,
-        t_lo: Option<f64>,
-        cycle: Option<u64>,
-        focus: Option<f64>,
-        restore: Option<f64>,
-        bias: Option<f64>,
-        gap: Option<f64>,
-    ) -> PyResult<Self> {
-        let d = Params::default();
-        let p = Params {
-            penalty: crate::annealing::penalty(penalty)?,
-            t_hi: t_hi.unwrap_or(d.t_hi),
-            t_lo: t_lo.unwrap_or(d.t_lo),
-            cycle: cycle.unwrap_or(d.cycle),
-            focus: focus.unwrap_or(d.focus),
-            restore: restore.unwrap_or(d.restore),
-            bias: bias.unwrap_or(d.bias),
-            gap: gap.unwrap_or(d.gap),
-        };
-        if !((0.0..=1.0).contains(&p.focus) && (0.0..=1.0).contains(&p.restore)) {
-            return Err(PyValueError::new_err("focus and restore must be in [0, 1]"));
-        }
+    #[pyo3(signature = (m, s, points, seed=0, chains=1, **options))]
+    fn new(py: Python<'_>, m: u32, s: usize, points: Vec<u32>, seed: u64, chains: usize, options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let p = Options::new(options)?.params(Params::default(), |o, d| Ok(Moves { bias: o.get("bias", d.bias)?, gap: o.get("gap", d.gap)? }))?;
         let inner = py.detach(|| flip::Annealer::new(m, s, points, seed, chains, p)).map_err(err)?;
         Ok(PyFlipAnnealer { inner })
     }
@@ -60,8 +34,8 @@ crate::annealing::annealer_class!(PyFlipAnnealer {
     /// (penalty, t_hi, t_lo, cycle, focus, restore, bias, gap) as used.
     #[getter]
     fn params(&self) -> (String, f64, f64, u64, f64, f64, f64, f64) {
-        let p = self.inner.chains[0].params();
-        (p.penalty.name().to_string(), p.t_hi, p.t_lo, p.cycle, p.focus, p.restore, p.bias, p.gap)
+        let (p, t) = (&self.inner.chains[0].core.params, &self.inner.chains[0].core.params.schedule);
+        (p.penalty.name().to_string(), t.t_hi, t.t_lo, t.cycle, t.focus, p.restore, p.moves.bias, p.moves.gap)
     }
 });
 

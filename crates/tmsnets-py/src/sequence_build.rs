@@ -3,8 +3,10 @@
 use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use tmsnets::search::sequence::{self, Optimizer, Params};
 
+use crate::annealing::Options;
 use crate::search::{token, StopToken};
 
 fn err(e: tmsnets::Error) -> PyErr {
@@ -33,36 +35,21 @@ pub struct PySequenceOptimizer {
 
 #[pymethods]
 impl PySequenceOptimizer {
+    /// Options (keywords, None for the default): t_hi, t_lo, cycle, focus, deep, coarse,
+    /// from_level, grow, aim.
     #[new]
-    #[pyo3(signature = (m, sets=1, seed=0, t_hi=None, t_lo=None, cycle=None, focus=None, deep=None, coarse=None, from_level=None, grow=None, aim=None))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        py: Python<'_>,
-        m: u32,
-        sets: usize,
-        seed: u64,
-        t_hi: Option<f64>,
-        t_lo: Option<f64>,
-        cycle: Option<u64>,
-        focus: Option<f64>,
-        deep: Option<u32>,
-        coarse: Option<u32>,
-        from_level: Option<u32>,
-        grow: Option<u64>,
-        aim: Option<bool>,
-    ) -> PyResult<Self> {
-        let d = Params::default();
+    #[pyo3(signature = (m, sets=1, seed=0, **options))]
+    fn new(py: Python<'_>, m: u32, sets: usize, seed: u64, options: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let (o, d) = (Options::new(options)?, Params::default());
         let p = Params {
-            t_hi: t_hi.unwrap_or(d.t_hi),
-            t_lo: t_lo.unwrap_or(d.t_lo),
-            cycle: cycle.unwrap_or(d.cycle),
-            focus: focus.unwrap_or(d.focus),
-            deep: deep.unwrap_or(d.deep),
-            coarse: coarse.unwrap_or(d.coarse),
-            from: from_level.unwrap_or(d.from),
-            grow: grow.unwrap_or(d.grow),
-            aim: aim.unwrap_or(d.aim),
+            schedule: o.schedule(d.schedule)?,
+            deep: o.get("deep", d.deep)?,
+            coarse: o.get("coarse", d.coarse)?,
+            from: o.get("from_level", d.from)?,
+            grow: o.get("grow", d.grow)?,
+            aim: o.get("aim", d.aim)?,
         };
+        o.done()?;
         let inner = py.detach(|| Optimizer::new(m, sets, seed, p)).map_err(err)?;
         Ok(PySequenceOptimizer { inner })
     }
@@ -120,8 +107,8 @@ impl PySequenceOptimizer {
     /// (t_hi, t_lo, cycle, focus, deep, coarse, from_level, grow, aim) as used.
     #[getter]
     fn params(&self) -> (f64, f64, u64, f64, u32, u32, u32, u64, bool) {
-        let p = self.inner.chains[0].params();
-        (p.t_hi, p.t_lo, p.cycle, p.focus, p.deep, p.coarse, p.from, p.grow, p.aim)
+        let (p, t) = (self.inner.chains[0].params(), &self.inner.chains[0].params().schedule);
+        (t.t_hi, t.t_lo, t.cycle, t.focus, p.deep, p.coarse, p.from, p.grow, p.aim)
     }
 
     #[getter]

@@ -57,29 +57,21 @@ use super::annealing::{self, metropolis, Core};
 use crate::isqrt;
 use crate::{bail, distance, Result};
 
-pub use super::annealing::{chain_seed, Penalty};
+pub use super::annealing::{chain_seed, Penalty, Schedule};
 
-/// Annealing parameters (per chain).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Params {
-    pub penalty: Penalty,
-    /// Temperature at the start / end of every cycle (geometric in between). For `Count` in units
-    /// of pairs; for `Linear` and `Quadratic` as a fraction of the target D.
-    pub t_hi: f64,
-    pub t_lo: f64,
-    /// Moves per temperature cycle.
-    pub cycle: u64,
-    /// Probability that a move starts from a point in conflict (else a uniformly random point).
-    pub focus: f64,
-    /// After a cycle without a new best, go back to the chain's best net with this probability.
-    pub restore: f64,
+/// The parameters of this annealer's own moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Moves {
     /// Probability that a move is a nested digit flip of y (see `step_flip`) instead of a swap.
     pub flip: f64,
 }
 
+/// Annealing parameters (per chain).
+pub type Params = annealing::Params<Moves>;
+
 impl Default for Params {
     fn default() -> Self {
-        Params { penalty: Penalty::Quadratic, t_hi: 0.003, t_lo: 0.0001, cycle: 4_000_000, focus: 0.95, restore: 0.0, flip: 0.0 }
+        Params::new(Schedule { t_hi: 0.003, t_lo: 0.0001, cycle: 4_000_000, focus: 0.95 }, Moves { flip: 0.0 })
     }
 }
 
@@ -115,16 +107,14 @@ pub struct Chain {
     /// q[k][cell] = the column x of the point in that cell of shape k (q[0] unused).
     q: Vec<Vec<u32>>,
     /// The target, energy, conflict set, generator, counters, cycle and best (d2, pairs at d2).
-    pub core: Core<Params>,
+    pub core: Core<Moves>,
     /// The best net found.
     pub best_y: Vec<u32>,
     // Scratch lists of conflicting neighbours found while evaluating a move.
     before: Vec<u32>,
     after: Vec<u32>,
-    // Scratch for flips: the moved columns, and the close pairs before and after.
+    // Scratch for flips: the moved columns.
     block: Vec<u32>,
-    pairs_before: Vec<(u32, u32)>,
-    pairs_after: Vec<(u32, u32)>,
 }
 
 impl Chain {
@@ -134,6 +124,10 @@ impl Chain {
             bail!("annealing needs 2 ≤ m ≤ 24, got m = {m}");
         }
         check_net(&y, m)?;
+        params.check()?;
+        if !(0.0..=1.0).contains(&params.moves.flip) {
+            bail!("flip must be in [0, 1]");
+        }
         let n = 1u32 << m;
         let mut q = vec![Vec::new(); m as usize + 1];
         for k in 1..=m {
@@ -155,8 +149,6 @@ impl Chain {
             before: Vec::with_capacity(64),
             after: Vec::with_capacity(64),
             block: Vec::new(),
-            pairs_before: Vec::new(),
-            pairs_after: Vec::new(),
         };
         c.set_target(md.d2 + 1);
         Ok(c)
@@ -164,25 +156,6 @@ impl Chain {
 
     pub fn y(&self) -> &[u32] {
         &self.y
-    }
-
-    pub fn target(&self) -> u64 {
-        self.core.target
-    }
-
-    pub fn energy(&self) -> i64 {
-        self.core.energy
-    }
-
-    /// The number of points with a neighbour closer than the target.
-    pub fn conflicted(&self) -> usize {
-        self.core.conf.bad.len()
-    }
-
-    /// The current temperature (in energy units).
-    pub fn temperature(&self) -> f64 {
-        let p = &self.core.params;
-        p.penalty.temperature(p.t_hi, p.t_lo, p.cycle, self.core.cycle.phase, self.core.target)
     }
 
     /// Set the target D and rebuild the energy, the counts and the conflict set: O(n).
@@ -202,11 +175,6 @@ impl Chain {
         }
         self.before = scratch;
         self.core.energy = twice / 2;
-    }
-
-    #[inline]
-    fn weight(&self, d2: u64) -> i64 {
-        self.core.params.penalty.weight(self.core.target, d2)
     }
 
     /// Σ w over the neighbours of point x (other than x and `skip`) at d² < D; pushes them to `out`.
@@ -260,7 +228,7 @@ impl Chain {
                 let dy = dy.min(n - dy);
                 let d2 = dx * dx + dy * dy;
                 if d2 < self.core.target {
-                    sum += self.weight(d2);
+                    sum += self.core.weight(d2);
                     out.push(z);
                 }
             }
@@ -291,9 +259,10 @@ impl Chain {
     /// One proposed move; returns whether it was accepted.
     pub fn step(&mut self) -> bool {
         let m = self.m;
-        let i = self.propose();
+        let i = self.core.propose(self.n);
         // (No random draw when flips are off: runs without them are as before.)
-        if self.core.params.flip > 0.0 && m >= 2 && self.core.rng.unit() < self.core.params.flip {
+        let flip = self.core.params.moves.flip;
+        if flip > 0.0 && m >= 2 && self.core.rng.unit() < flip {
             return self.step_flip(i);
         }
         let a = 1 + self.core.rng.below(m as u64) as u32;
@@ -338,26 +307,12 @@ impl Chain {
         self.finish(accept)
     }
 
-    /// Refresh the temperature if due and pick the point a move starts from: a point in conflict
-    /// with probability `focus`, else any point.
-    fn propose(&mut self) -> u32 {
-        if self.core.cycle.due() {
-            self.core.cycle.temp = self.temperature();
-        }
-        let bad = &self.core.conf.bad;
-        if !bad.is_empty() && self.core.rng.unit() < self.core.params.focus {
-            bad[self.core.rng.below(bad.len() as u64) as usize]
-        } else {
-            self.core.rng.below(self.n as u64) as u32
-        }
-    }
-
     /// After a move: record a net at the target, end the cycle when it is over.
     fn finish(&mut self, accept: bool) -> bool {
         if accept && self.core.energy == 0 {
             self.record();
         }
-        if self.core.cycle.tick(self.core.params.cycle) {
+        if self.core.cycle.tick(self.core.params.schedule.cycle) {
             self.end_cycle();
         }
         accept
@@ -408,28 +363,12 @@ impl Chain {
         let l = 1u32 << (m - d);
         let base = self.y[i as usize] & !(l - 1);
         self.core.moves += 1;
-        let (mut before, mut after) = (std::mem::take(&mut self.pairs_before), std::mem::take(&mut self.pairs_after));
-        before.clear();
-        after.clear();
-        let e0 = self.block_energy(base, l, &mut before);
-        self.flip_y(base, l);
-        let e1 = self.block_energy(base, l, &mut after);
-        let delta = e1 - e0;
-        let accept = metropolis(delta, self.core.cycle.temp, &mut self.core.rng);
-        if accept {
-            self.core.accepted += 1;
-            self.core.energy += delta;
-            self.core.conf.replace_pairs(&before, &after);
-        } else {
-            self.flip_y(base, l);
-        }
-        self.pairs_before = before;
-        self.pairs_after = after;
+        let accept = annealing::try_involution(self, |c| &mut c.core, |c, out| c.block_energy(base, l, out), |c| c.flip_y(base, l));
         self.finish(accept)
     }
 
     fn end_cycle(&mut self) {
-        if !self.core.cycle.improved && self.core.params.restore > 0.0 && self.core.rng.unit() < self.core.params.restore {
+        if self.core.restore_due() {
             let y = self.best_y.clone();
             self.load(y);
         }
@@ -453,36 +392,10 @@ impl Chain {
     fn record(&mut self) {
         let md = distance::min_distance2(&crate::net::permutation_points(&self.y), 2, self.m, true)
             .expect("a valid net");
-        debug_assert!(md.d2 >= self.core.target);
-        if annealing::better(md.d2, md.count, self.core.best_d2, self.core.best_count) {
-            self.core.best_d2 = md.d2;
-            self.core.best_count = md.count;
+        if self.core.offer(md) {
             self.best_y.clone_from(&self.y);
-            self.core.cycle.improved = true;
         }
         self.set_target(md.d2 + 1);
-    }
-
-    /// Make `moves` proposed moves.
-    pub fn run(&mut self, moves: u64) {
-        for _ in 0..moves {
-            self.step();
-        }
-    }
-
-    /// Recompute the energy and the counts from scratch (for tests): (energy, cc, conflicted set).
-    pub fn recompute(&self) -> (i64, Vec<u32>) {
-        let mut c = self.clone();
-        c.set_target(self.core.target);
-        (c.core.energy, c.core.conf.cc)
-    }
-
-    pub fn conflict_counts(&self) -> &[u32] {
-        &self.core.conf.cc
-    }
-
-    pub fn params(&self) -> &Params {
-        &self.core.params
     }
 }
 
@@ -531,10 +444,6 @@ mod tests {
         point_set_t(&crate::net::permutation_points(y), 2, m).unwrap()
     }
 
-    fn exact_energy(c: &Chain) -> (i64, Vec<u32>) {
-        annealing::brute_energy(&crate::net::permutation_points(&c.y), 2, c.m, c.core.target, c.core.params.penalty)
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(64))]
         /// Every single move (accepted or not, any level) keeps t = 0, and the partner relation is
@@ -565,23 +474,17 @@ mod tests {
                                        flip in prop_oneof![Just(0.0), Just(0.3), Just(1.0)]) {
             let params = Params {
                 penalty: if linear { Penalty::Linear } else { Penalty::Count },
-                t_hi: if linear { 0.05 } else { 1.5 }, t_lo: 0.01, cycle: 97, focus: 0.7, restore: 0.5, flip,
+                schedule: Schedule { t_hi: if linear { 0.05 } else { 1.5 }, t_lo: 0.01, cycle: 97, focus: 0.7 },
+                restore: 0.5,
+                moves: Moves { flip },
             };
             let mut c = Chain::new(m, gk08_permutation(m), seed, params).unwrap();
             for _ in 0..steps {
                 c.step();
                 prop_assert_eq!(t_of(&c.y, m), 0);
             }
-            let (e, cc) = exact_energy(&c);
-            prop_assert_eq!(c.core.energy, e);
-            prop_assert_eq!(&c.core.conf.cc, &cc);
-            let mut bad: Vec<u32> = (0..c.n).filter(|&x| cc[x as usize] > 0).collect();
-            let mut have = c.core.conf.bad.clone();
-            bad.sort();
-            have.sort();
-            prop_assert_eq!(have, bad);
-            let md = distance::min_distance2(&crate::net::permutation_points(&c.best_y), 2, m, true).unwrap();
-            prop_assert_eq!((md.d2, md.count), (c.core.best_d2, c.core.best_count));
+            let points = |y: &[u32]| crate::net::permutation_points(y);
+            annealing::check_books(&c.core, &points(&c.y), &points(&c.best_y), 2, m)?;
             prop_assert_eq!(t_of(&c.best_y, m), 0);
             // The cell tables stay exact through swaps and flips.
             let fresh = Chain::new(m, c.y.clone(), 0, Params::default()).unwrap();
@@ -624,30 +527,16 @@ mod tests {
 
     #[test]
     fn deterministic_for_a_seed_and_any_thread_count() {
-        let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| {
-                let mut a = Annealer::new(8, start("new", 8), 42, 3, Params { cycle: 5000, ..Params::default() }).unwrap();
-                a.run(20_000);
-                a.run(10_000);
-                (a.best(), a.chains.iter().map(|c| c.y().to_vec()).collect::<Vec<_>>())
-            })
-        };
-        let (b1, y1) = run(1);
-        let (b2, y2) = run(2);
-        assert_eq!(b1, b2);
-        assert_eq!(y1, y2);
-        assert_eq!(t_of(&b1.net, 8), 0);
-        // Another seed walks elsewhere.
-        let mut other = Annealer::new(8, start("new", 8), 43, 3, Params { cycle: 5000, ..Params::default() }).unwrap();
-        other.run(30_000);
-        assert_ne!(other.chains[0].y(), &y1[0][..]);
+        let y = start("new", 8);
+        let make = |seed| Annealer::new(8, y.clone(), seed, 3, Params::default().with_cycle(5000)).unwrap();
+        let best = annealing::check_deterministic(make, 20_000, 10_000, |c| c.y().to_vec());
+        assert_eq!(t_of(&best.net, 8), 0);
     }
 
     #[test]
     fn improves_small_nets() {
         // m = 5: from the paper's matrix net (d2 = 29) to 32, the maximum over all (0,5,2)-nets.
-        let b = anneal(5, start("new", 5), 1, 2, 300_000, Params { cycle: 100_000, ..Params::default() }).unwrap();
+        let b = anneal(5, start("new", 5), 1, 2, 300_000, Params::default().with_cycle(100_000)).unwrap();
         assert_eq!(b.d2, 32);
         assert_eq!(t_of(&b.net, 5), 0);
         // m = 8: from Part II's net (d2 = 185) past the paper's matrix net (208).

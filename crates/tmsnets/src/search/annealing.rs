@@ -1,6 +1,7 @@
-//! What the two annealers (`anneal`: swaps in permutation nets, `flip`: nested digit flips) share:
-//! the pair penalty, the temperature schedule, the Metropolis test, the set of points in conflict,
-//! and the running of independent seeded chains with the best over them.
+//! What the annealers (`anneal`: swaps in permutation nets, `flip`: nested digit flips, and for its
+//! schedule, Metropolis test and conflict set `sequence`) share: the parameters, the pair penalty,
+//! the temperature schedule, the Metropolis test, the set of points in conflict, the test of an
+//! involutive move, and the running of independent seeded chains with the best over them.
 
 use crate::bits::Rng;
 use crate::{bail, Result};
@@ -49,15 +50,79 @@ impl Penalty {
         }
     }
 
-    /// The temperature in energy units at `phase` of a cycle of `cycle` moves, geometric from t_hi
-    /// to t_lo (for `Count` in pairs, else as a fraction of the target).
-    pub fn temperature(self, t_hi: f64, t_lo: f64, cycle: u64, phase: u64, target: u64) -> f64 {
-        let f = phase as f64 / cycle.max(1) as f64;
-        let t = t_hi * (t_lo / t_hi).powf(f);
+    /// A temperature `t` of the schedule in energy units: in pairs for `Count`, else as a fraction
+    /// of the target.
+    #[inline]
+    pub fn scale(self, t: f64, target: u64) -> f64 {
         match self {
             Penalty::Count => t,
             Penalty::Linear | Penalty::Quadratic => t * target as f64,
         }
+    }
+}
+
+/// The temperature cycle and the aim of the moves, the same for every annealer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Schedule {
+    /// Temperature at the start / end of every cycle (geometric in between), in the annealer's
+    /// units (see `Penalty::scale`; the sequence optimiser's weight scale).
+    pub t_hi: f64,
+    pub t_lo: f64,
+    /// Moves per temperature cycle.
+    pub cycle: u64,
+    /// Probability that a move starts from a point in conflict (else a uniformly random point).
+    pub focus: f64,
+}
+
+impl Schedule {
+    pub fn check(&self) -> Result<()> {
+        if !(self.t_hi >= 0.0 && self.t_lo >= 0.0 && self.cycle > 0 && (0.0..=1.0).contains(&self.focus)) {
+            bail!("temperatures must be ≥ 0, cycle > 0 and focus in [0, 1]");
+        }
+        Ok(())
+    }
+
+    /// The temperature at `phase` of the cycle, geometric from t_hi to t_lo (0 when t_hi is).
+    #[inline]
+    pub fn at(&self, phase: u64) -> f64 {
+        if self.t_hi == 0.0 {
+            return 0.0;
+        }
+        let f = phase as f64 / self.cycle.max(1) as f64;
+        self.t_hi * (self.t_lo / self.t_hi).powf(f)
+    }
+}
+
+/// The parameters of a net annealer (per chain): what both share, and `moves`, those of its own
+/// moves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params<M> {
+    pub penalty: Penalty,
+    pub schedule: Schedule,
+    /// After a cycle without a new best, go back to the chain's best net with this probability.
+    pub restore: f64,
+    pub moves: M,
+}
+
+impl<M> Params<M> {
+    /// The quadratic penalty and no restore, with `schedule` and `moves`.
+    pub fn new(schedule: Schedule, moves: M) -> Params<M> {
+        Params { penalty: Penalty::Quadratic, schedule, restore: 0.0, moves }
+    }
+
+    /// The same with `cycle` moves per temperature cycle.
+    pub fn with_cycle(self, cycle: u64) -> Params<M> {
+        Params { schedule: Schedule { cycle, ..self.schedule }, ..self }
+    }
+
+    /// Errors unless the schedule is valid and restore in [0, 1] (the moves' own are checked by
+    /// their annealer).
+    pub fn check(&self) -> Result<()> {
+        self.schedule.check()?;
+        if !(0.0..=1.0).contains(&self.restore) {
+            bail!("restore must be in [0, 1]");
+        }
+        Ok(())
     }
 }
 
@@ -163,11 +228,11 @@ impl Cycle {
     }
 }
 
-/// What both chains keep beside their net: the parameters, the target and the energy, the conflict
-/// set, the generator, the counters, the cycle and the best (d2, pairs at it).
+/// What both net chains keep beside their net: the parameters, the target and the energy, the
+/// conflict set, the generator, the counters, the cycle and the best (d2, pairs at it).
 #[derive(Clone, Debug)]
-pub struct Core<P> {
-    pub params: P,
+pub struct Core<M> {
+    pub params: Params<M>,
     /// Target D: pairs at d² < D are penalised.
     pub target: u64,
     /// ⌊√(D − 1)⌋: no penalised pair differs by more along any axis.
@@ -181,11 +246,14 @@ pub struct Core<P> {
     pub cycle: Cycle,
     pub best_d2: u64,
     pub best_count: u64,
+    /// Scratch for `try_involution`: the close pairs before and after the move.
+    pub before: Vec<(u32, u32)>,
+    pub after: Vec<(u32, u32)>,
 }
 
-impl<P> Core<P> {
+impl<M> Core<M> {
     /// The state of a chain of n points seeded with `seed`, whose start net has (d2, count).
-    pub fn new(n: usize, seed: u64, params: P, d2: u64, count: u64) -> Core<P> {
+    pub fn new(n: usize, seed: u64, params: Params<M>, d2: u64, count: u64) -> Core<M> {
         Core {
             params,
             target: 0,
@@ -198,8 +266,86 @@ impl<P> Core<P> {
             cycle: Cycle::default(),
             best_d2: d2,
             best_count: count,
+            before: Vec::with_capacity(256),
+            after: Vec::with_capacity(256),
         }
     }
+
+    /// The current temperature in energy units.
+    pub fn temperature(&self) -> f64 {
+        self.params.penalty.scale(self.params.schedule.at(self.cycle.phase), self.target)
+    }
+
+    /// The weight of a pair at d² < target.
+    #[inline]
+    pub fn weight(&self, d2: u64) -> i64 {
+        self.params.penalty.weight(self.target, d2)
+    }
+
+    /// Offer the measured net at E = 0 (d2 ≥ target): whether it beats the best (larger d2, then
+    /// fewer pairs at it), which it then becomes.
+    pub fn offer(&mut self, md: crate::distance::MinDist) -> bool {
+        debug_assert!(md.d2 >= self.target);
+        if !better(md.d2, md.count, self.best_d2, self.best_count) {
+            return false;
+        }
+        self.best_d2 = md.d2;
+        self.best_count = md.count;
+        self.cycle.improved = true;
+        true
+    }
+
+    /// At the end of a cycle without a new best: whether to go back to the best net (with
+    /// probability `restore`; one draw only if restore > 0).
+    pub fn restore_due(&mut self) -> bool {
+        !self.cycle.improved && self.params.restore > 0.0 && self.rng.unit() < self.params.restore
+    }
+
+    /// Refresh the temperature if due and pick the point of n a move starts from: a point in
+    /// conflict with probability `focus`, else any point.
+    pub fn propose(&mut self, n: u32) -> u32 {
+        if self.cycle.due() {
+            self.cycle.temp = self.temperature();
+        }
+        if !self.conf.bad.is_empty() && self.rng.unit() < self.params.schedule.focus {
+            self.conf.bad[self.rng.below(self.conf.bad.len() as u64) as usize]
+        } else {
+            self.rng.below(n as u64) as u32
+        }
+    }
+}
+
+/// Make or refuse an involutive move (one that undoes itself) of `chain` by the Metropolis test.
+/// `pairs` sums the weights of the close pairs the move touches, pushing them; it is evaluated
+/// before and after `apply`. An accepted move updates the energy and the conflict set; a refused
+/// one is undone by applying it again. Returns whether it was accepted.
+pub(crate) fn try_involution<C, M>(
+    chain: &mut C,
+    core: impl Fn(&mut C) -> &mut Core<M>,
+    pairs: impl Fn(&C, &mut Vec<(u32, u32)>) -> i64,
+    mut apply: impl FnMut(&mut C),
+) -> bool {
+    let k = core(chain);
+    let (mut before, mut after) = (std::mem::take(&mut k.before), std::mem::take(&mut k.after));
+    before.clear();
+    after.clear();
+    let e0 = pairs(chain, &mut before);
+    apply(chain);
+    let e1 = pairs(chain, &mut after);
+    let delta = e1 - e0;
+    let k = core(chain);
+    let accept = metropolis(delta, k.cycle.temp, &mut k.rng);
+    if accept {
+        k.accepted += 1;
+        k.energy += delta;
+        k.conf.replace_pairs(&before, &after);
+    }
+    k.before = before;
+    k.after = after;
+    if !accept {
+        apply(chain);
+    }
+    accept
 }
 
 /// Whether (d2, count) beats (best_d2, best_count): larger d2, then fewer pairs at it.
@@ -231,14 +377,15 @@ pub struct Status {
 pub trait AnnealChain: Clone + Send {
     /// Replace the chain's generator.
     fn reseed(&mut self, rng: Rng);
+    /// Make `moves` proposed moves.
     fn run(&mut self, moves: u64);
     fn status(&self) -> Status;
     /// The chain's best net (y, or the points row-major).
     fn best_net(&self) -> &[u32];
 }
 
-/// `AnnealChain` for a chain type with a field `core` (a `Core`), the methods run and
-/// temperature, and the best net in field `$best`.
+/// `AnnealChain` for a chain type with a field `core` (a `Core`), the method step (one proposed
+/// move), and the best net in field `$best`.
 macro_rules! anneal_chain {
     ($chain:ty, $best:ident) => {
         impl $crate::search::annealing::AnnealChain for $chain {
@@ -247,7 +394,9 @@ macro_rules! anneal_chain {
             }
 
             fn run(&mut self, moves: u64) {
-                <$chain>::run(self, moves)
+                for _ in 0..moves {
+                    <$chain>::step(self);
+                }
             }
 
             fn status(&self) -> $crate::search::annealing::Status {
@@ -257,7 +406,7 @@ macro_rules! anneal_chain {
                     target: self.core.target,
                     energy: self.core.energy,
                     conflicted: self.core.conf.bad.len(),
-                    temperature: self.temperature(),
+                    temperature: self.core.temperature(),
                     best_d2: self.core.best_d2,
                     best_count: self.core.best_count,
                 }
@@ -348,6 +497,50 @@ pub(crate) fn brute_energy(points: &[u32], s: usize, m: u32, target: u64, penalt
         }
     }
     (e, cc)
+}
+
+/// For tests: the books of `core` (energy, per-point counts, the conflict list) agree with a
+/// brute-force recomputation over the chain's `points`, and its best (d2, pairs at d2) is that of
+/// the `best` net (row-major, s per point).
+#[cfg(test)]
+pub(crate) fn check_books<M>(core: &Core<M>, points: &[u32], best: &[u32], s: usize, m: u32) -> std::result::Result<(), proptest::test_runner::TestCaseError> {
+    use proptest::prop_assert_eq;
+    let (e, cc) = brute_energy(points, s, m, core.target, core.params.penalty);
+    prop_assert_eq!(core.energy, e);
+    prop_assert_eq!(&core.conf.cc, &cc);
+    let mut want: Vec<u32> = (0..cc.len() as u32).filter(|&x| cc[x as usize] > 0).collect();
+    let mut have = core.conf.bad.clone();
+    want.sort();
+    have.sort();
+    prop_assert_eq!(have, want);
+    let md = crate::distance::min_distance2_brute(best, s, m, true);
+    prop_assert_eq!((md.d2, md.count), (core.best_d2, core.best_count));
+    Ok(())
+}
+
+/// For tests: the annealer `make(seed)` after runs of `first` and `then` moves has the same best
+/// and the same current nets (`current` of each chain) on 1 thread and on 2, and seed 43 walks
+/// elsewhere than seed 42; returns seed 42's best.
+#[cfg(test)]
+pub(crate) fn check_deterministic<C: AnnealChain>(
+    make: impl Fn(u64) -> Annealer<C> + Sync,
+    first: u64,
+    then: u64,
+    current: impl Fn(&C) -> Vec<u32> + Sync,
+) -> Best {
+    let run = |threads: usize, seed: u64| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut a = make(seed);
+            a.run(first);
+            a.run(then);
+            (a.best(), a.chains.iter().map(&current).collect::<Vec<_>>())
+        })
+    };
+    let (best, nets) = run(1, 42);
+    assert_eq!(run(2, 42), (best.clone(), nets.clone()));
+    assert_ne!(run(2, 43).1[0], nets[0]);
+    best
 }
 
 #[cfg(test)]

@@ -44,24 +44,15 @@
 //! then the lowest chain index. The result depends on (start, seed, chains, parameters, moves),
 //! never on the number of threads.
 
-use super::annealing::{self, metropolis, Core, Penalty};
+use super::annealing::{self, Core};
 use crate::quality::every_interval_holds;
 use crate::{bail, distance, isqrt, Result};
 
-/// Annealing parameters (per chain).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Params {
-    pub penalty: Penalty,
-    /// Temperature at the start / end of every cycle (geometric in between), as a fraction of the
-    /// target D for `Linear` and `Quadratic`, in pairs for `Count`.
-    pub t_hi: f64,
-    pub t_lo: f64,
-    /// Moves per temperature cycle.
-    pub cycle: u64,
-    /// Probability that a move is aimed at a point in conflict (else at a uniformly random point).
-    pub focus: f64,
-    /// After a cycle without a new best, go back to the chain's best net with this probability.
-    pub restore: f64,
+pub use super::annealing::{Penalty, Schedule};
+
+/// The parameters of this annealer's own moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Moves {
     /// Level d is drawn with probability ∝ 2^(bias·d) (a move at level d moves 2^(m−d) points).
     pub bias: f64,
     /// Aim above the best: target D = d2 + 1 + ⌊gap·d2⌋, so that fewer O(n) rebuilds follow small
@@ -69,9 +60,12 @@ pub struct Params {
     pub gap: f64,
 }
 
+/// Annealing parameters (per chain).
+pub type Params = annealing::Params<Moves>;
+
 impl Default for Params {
     fn default() -> Self {
-        Params { penalty: Penalty::Quadratic, t_hi: 0.01, t_lo: 0.0002, cycle: 200_000, focus: 0.9, restore: 0.0, bias: 1.0, gap: 0.0 }
+        Params::new(Schedule { t_hi: 0.01, t_lo: 0.0002, cycle: 200_000, focus: 0.9 }, Moves { bias: 1.0, gap: 0.0 })
     }
 }
 
@@ -110,7 +104,7 @@ pub struct Chain {
     digits: [u32; 3],
     table: Vec<u32>,
     /// The target, energy, conflict set, generator, counters, cycle and best (d2, pairs at d2).
-    pub core: Core<Params>,
+    pub core: Core<Moves>,
     /// Cumulative probabilities of the levels 1..m−1.
     level_cdf: Vec<f64>,
     /// Points moved by the proposed moves (the cost measure).
@@ -118,17 +112,15 @@ pub struct Chain {
     /// Whether the target is aimed `gap` above the best (see `Params::gap`).
     gap_on: bool,
     pub best_pts: Vec<u32>,
-    // Close pairs found while evaluating a move, before and after it.
-    before: Vec<(u32, u32)>,
-    after: Vec<(u32, u32)>,
 }
 
 impl Chain {
     /// A chain started from the (0,m,s)-net `points` (row-major), seeded.
     pub fn new(m: u32, s: usize, points: Vec<u32>, seed: u64, params: Params) -> Result<Chain> {
         check_net(&points, s, m)?;
-        if !(params.t_hi >= 0.0 && params.t_lo >= 0.0 && params.cycle > 0 && params.bias.is_finite() && (0.0..1.0).contains(&params.gap)) {
-            bail!("temperatures must be ≥ 0, cycle > 0, bias finite and gap in [0, 1)");
+        params.check()?;
+        if !(params.moves.bias.is_finite() && (0.0..1.0).contains(&params.moves.gap)) {
+            bail!("bias must be finite and gap in [0, 1)");
         }
         let n = 1u32 << m;
         let mut digits = [0u32; 3];
@@ -142,7 +134,7 @@ impl Chain {
                 inv[c][p[c] as usize] = i as u32;
             }
         }
-        let w: Vec<f64> = (1..m).map(|d| (params.bias * d as f64).exp2()).collect();
+        let w: Vec<f64> = (1..m).map(|d| (params.moves.bias * d as f64).exp2()).collect();
         let total: f64 = w.iter().sum();
         let mut acc = 0.0;
         let level_cdf = w.iter().map(|x| {
@@ -163,8 +155,6 @@ impl Chain {
             level_cdf,
             moved: 0,
             gap_on: true,
-            before: Vec::with_capacity(256),
-            after: Vec::with_capacity(256),
         };
         for i in 0..n {
             let id = c.cell(i);
@@ -177,32 +167,6 @@ impl Chain {
     /// The current points (row-major).
     pub fn points(&self) -> &[u32] {
         &self.pts
-    }
-
-    pub fn target(&self) -> u64 {
-        self.core.target
-    }
-
-    pub fn energy(&self) -> i64 {
-        self.core.energy
-    }
-
-    pub fn conflicted(&self) -> usize {
-        self.core.conf.bad.len()
-    }
-
-    pub fn params(&self) -> &Params {
-        &self.core.params
-    }
-
-    pub fn conflict_counts(&self) -> &[u32] {
-        &self.core.conf.cc
-    }
-
-    /// The current temperature in energy units.
-    pub fn temperature(&self) -> f64 {
-        let p = &self.core.params;
-        p.penalty.temperature(p.t_hi, p.t_lo, p.cycle, self.core.cycle.phase, self.core.target)
     }
 
     #[inline]
@@ -221,18 +185,13 @@ impl Chain {
         id
     }
 
-    #[inline]
-    fn weight(&self, d2: u64) -> i64 {
-        self.core.params.penalty.weight(self.core.target, d2)
-    }
-
     /// Set the target D and rebuild the energy, the counts and the conflict set: O(n).
     fn set_target(&mut self, d: u64) {
         self.core.target = d;
         self.core.reach = isqrt(d.saturating_sub(1));
         self.core.conf.clear();
         self.core.conf.cc.iter_mut().for_each(|c| *c = 0);
-        let mut pairs = std::mem::take(&mut self.before);
+        let mut pairs = std::mem::take(&mut self.core.before);
         pairs.clear();
         let mut e = 0i64;
         for i in 0..self.n {
@@ -249,7 +208,7 @@ impl Chain {
             }
         }
         pairs.clear();
-        self.before = pairs;
+        self.core.before = pairs;
         self.core.energy = e;
     }
 
@@ -298,7 +257,7 @@ impl Chain {
                         d2sum += d * d;
                     }
                     if !far && d2sum < self.core.target {
-                        sum += self.weight(d2sum);
+                        sum += self.core.weight(d2sum);
                         out.push((i, z));
                     }
                 }
@@ -343,42 +302,18 @@ impl Chain {
 
     /// One proposed move; returns whether it was accepted.
     pub fn step(&mut self) -> bool {
-        if self.core.cycle.due() {
-            self.core.cycle.temp = self.temperature();
-        }
-        let bad = &self.core.conf.bad;
-        let i = if !bad.is_empty() && self.core.rng.unit() < self.core.params.focus {
-            bad[self.core.rng.below(bad.len() as u64) as usize]
-        } else {
-            self.core.rng.below(self.n as u64) as u32
-        };
+        let i = self.core.propose(self.n);
         let c = self.core.rng.below(self.s as u64) as usize;
         let d = self.level();
         let l = 1u32 << (self.m - d);
         let base = self.coord(i, c) & !(l - 1);
         self.core.moves += 1;
         self.moved += l as u64;
-        let (mut before, mut after) = (std::mem::take(&mut self.before), std::mem::take(&mut self.after));
-        before.clear();
-        after.clear();
-        let e0 = self.block_energy(c, base, l, &mut before);
-        self.flip(c, base, l);
-        let e1 = self.block_energy(c, base, l, &mut after);
-        let delta = e1 - e0;
-        let accept = metropolis(delta, self.core.cycle.temp, &mut self.core.rng);
-        if accept {
-            self.core.accepted += 1;
-            self.core.energy += delta;
-            self.core.conf.replace_pairs(&before, &after);
-        } else {
-            self.flip(c, base, l);
-        }
-        self.before = before;
-        self.after = after;
+        let accept = annealing::try_involution(self, |ch| &mut ch.core, |ch, out| ch.block_energy(c, base, l, out), |ch| ch.flip(c, base, l));
         if accept && self.core.energy == 0 {
             self.record();
         }
-        if self.core.cycle.tick(self.core.params.cycle) {
+        if self.core.cycle.tick(self.core.params.schedule.cycle) {
             self.end_cycle();
         }
         accept
@@ -386,11 +321,11 @@ impl Chain {
 
     /// The target after a net with minimum distance d2.
     fn next_target(&self, d2: u64) -> u64 {
-        d2 + 1 + if self.gap_on { (self.core.params.gap * d2 as f64) as u64 } else { 0 }
+        d2 + 1 + if self.gap_on { (self.core.params.moves.gap * d2 as f64) as u64 } else { 0 }
     }
 
     fn end_cycle(&mut self) {
-        if !self.core.cycle.improved && self.gap_on && self.core.params.gap > 0.0 {
+        if !self.core.cycle.improved && self.gap_on && self.core.params.moves.gap > 0.0 {
             // No new best at the raised target: aim at best + 1 (and record the net if it is there).
             self.gap_on = false;
             self.set_target(self.core.best_d2 + 1);
@@ -398,7 +333,7 @@ impl Chain {
                 self.record();
             }
         }
-        if !self.core.cycle.improved && self.core.params.restore > 0.0 && self.core.rng.unit() < self.core.params.restore {
+        if self.core.restore_due() {
             let p = self.best_pts.clone();
             self.load(p);
         }
@@ -422,23 +357,13 @@ impl Chain {
     /// E = 0: every pair is at d² ≥ D. Record the net and raise the target.
     fn record(&mut self) {
         let md = distance::min_distance2(&self.pts, self.s, self.m, true).expect("a valid net");
-        debug_assert!(md.d2 >= self.core.target);
-        if annealing::better(md.d2, md.count, self.core.best_d2, self.core.best_count) {
-            if md.d2 > self.core.best_d2 {
-                self.gap_on = true;
-            }
-            self.core.best_d2 = md.d2;
-            self.core.best_count = md.count;
+        let raised = md.d2 > self.core.best_d2;
+        if self.core.offer(md) {
+            // A larger d2 aims `gap` above it again.
+            self.gap_on |= raised;
             self.best_pts.clone_from(&self.pts);
-            self.core.cycle.improved = true;
         }
         self.set_target(self.next_target(md.d2));
-    }
-
-    pub fn run(&mut self, moves: u64) {
-        for _ in 0..moves {
-            self.step();
-        }
     }
 }
 
@@ -474,11 +399,6 @@ mod tests {
         } else {
             crate::net::permutation_points(&gk08_permutation(m))
         }
-    }
-
-    /// Energy and per-point counts by brute force over all pairs.
-    fn exact(c: &Chain) -> (i64, Vec<u32>) {
-        annealing::brute_energy(&c.pts, c.s, c.m, c.core.target, c.core.params.penalty)
     }
 
     proptest! {
@@ -518,24 +438,16 @@ mod tests {
             let s = if three { 3 } else { 2 };
             let params = Params {
                 penalty: if linear { Penalty::Linear } else { Penalty::Count },
-                t_hi: if linear { 0.05 } else { 1.5 }, t_lo: 0.01, cycle: 53, focus: 0.7, restore: 0.5, bias: 0.5,
-                gap,
+                schedule: Schedule { t_hi: if linear { 0.05 } else { 1.5 }, t_lo: 0.01, cycle: 53, focus: 0.7 },
+                restore: 0.5,
+                moves: Moves { bias: 0.5, gap },
             };
             let mut c = Chain::new(m, s, start(m, s), seed, params).unwrap();
             for _ in 0..steps {
                 c.step();
             }
             prop_assert_eq!(point_set_t(&c.pts, s, m).unwrap(), 0);
-            let (e, cc) = exact(&c);
-            prop_assert_eq!(c.core.energy, e);
-            prop_assert_eq!(&c.core.conf.cc, &cc);
-            let mut bad: Vec<u32> = (0..c.n).filter(|&x| cc[x as usize] > 0).collect();
-            let mut have = c.core.conf.bad.clone();
-            bad.sort();
-            have.sort();
-            prop_assert_eq!(have, bad);
-            let md = distance::min_distance2_brute(&c.best_pts, s, m, true);
-            prop_assert_eq!((md.d2, md.count), (c.core.best_d2, c.core.best_count));
+            annealing::check_books(&c.core, &c.pts, &c.best_pts, s, m)?;
             prop_assert_eq!(point_set_t(&c.best_pts, s, m).unwrap(), 0);
         }
     }
@@ -555,22 +467,10 @@ mod tests {
 
     #[test]
     fn deterministic_for_a_seed_and_any_thread_count() {
-        let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
-            pool.install(|| {
-                let mut a = Annealer::new(8, 3, start(8, 3), 42, 3, Params { cycle: 3000, ..Params::default() }).unwrap();
-                a.run(5_000);
-                a.run(3_000);
-                (a.best(), a.chains.iter().map(|c| c.points().to_vec()).collect::<Vec<_>>())
-            })
-        };
-        let (b1, p1) = run(1);
-        let (b2, p2) = run(2);
-        assert_eq!(b1, b2);
-        assert_eq!(p1, p2);
-        let mut other = Annealer::new(8, 3, start(8, 3), 43, 3, Params { cycle: 3000, ..Params::default() }).unwrap();
-        other.run(8_000);
-        assert_ne!(other.chains[0].points(), &p1[0][..]);
+        let p = start(8, 3);
+        let make = |seed| Annealer::new(8, 3, p.clone(), seed, 3, Params::default().with_cycle(3000)).unwrap();
+        let best = annealing::check_deterministic(make, 5_000, 3_000, |c| c.points().to_vec());
+        assert_eq!(point_set_t(&best.net, 3, 8).unwrap(), 0);
     }
 
     #[test]

@@ -47,7 +47,7 @@
 //! (points, rng, counters, target, best, the order of the conflict list); `Chain::restore`
 //! rebuilds the rest, so a resumed run repeats the uninterrupted one move for move.
 
-use super::annealing::{metropolis, Conflicts};
+use super::annealing::{metropolis, Conflicts, Schedule};
 use crate::bits::Rng;
 use crate::{bail, distance, isqrt, Result};
 use rayon::prelude::*;
@@ -62,13 +62,8 @@ const W: f64 = 10_000.0;
 /// Annealing parameters (per chain).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Params {
-    /// Temperature at the start / end of every cycle (geometric in between), in units of W.
-    pub t_hi: f64,
-    pub t_lo: f64,
-    /// Moves per temperature cycle.
-    pub cycle: u64,
-    /// Probability that a move starts from a point in conflict (else a uniformly random point).
-    pub focus: f64,
+    /// Temperatures in units of W, the cycle and the focus on points in conflict.
+    pub schedule: Schedule,
     /// Flips go down to depth M + deep − 1 (capped at 31).
     pub deep: u32,
     /// Depths below M − coarse are proposed with probability halving per level (they move many
@@ -86,7 +81,7 @@ pub struct Params {
 
 impl Default for Params {
     fn default() -> Self {
-        Params { t_hi: 0.01, t_lo: 0.0003, cycle: 2_000_000, focus: 0.9, deep: 8, coarse: 6, from: 1, grow: 0, aim: false }
+        Params { schedule: Schedule { t_hi: 0.01, t_lo: 0.0003, cycle: 2_000_000, focus: 0.9 }, deep: 8, coarse: 6, from: 1, grow: 0, aim: false }
     }
 }
 
@@ -244,9 +239,7 @@ impl Chain {
         if n < 2 || !n.is_power_of_two() || n > 1 << MAX_M {
             bail!("a sequence needs 2^M points with 1 ≤ M ≤ {MAX_M}, got {n}");
         }
-        if !(params.t_hi >= 0.0 && params.t_lo >= 0.0 && params.cycle > 0 && (0.0..=1.0).contains(&params.focus)) {
-            bail!("temperatures must be ≥ 0, cycle > 0 and focus in [0, 1]");
-        }
+        params.schedule.check()?;
         check_sequence(&pts)?;
         let m = n.trailing_zeros();
         if !(1..=m).contains(&params.from) {
@@ -303,12 +296,7 @@ impl Chain {
 
     /// The current temperature (energy units).
     pub fn temperature(&self) -> f64 {
-        let p = &self.params;
-        if p.t_hi == 0.0 {
-            return 0.0;
-        }
-        let f = (self.phase & !255) as f64 / p.cycle as f64;
-        p.t_hi * (p.t_lo / p.t_hi).powf(f) * W
+        self.params.schedule.at(self.phase & !255) * W
     }
 
     #[inline]
@@ -510,7 +498,7 @@ impl Chain {
             self.temp = self.temperature();
         }
         let n = self.pts.len() as u64;
-        let i = if !self.conf.bad.is_empty() && self.rng.unit() < self.params.focus {
+        let i = if !self.conf.bad.is_empty() && self.rng.unit() < self.params.schedule.focus {
             self.conf.bad[self.rng.below(self.conf.bad.len() as u64) as usize]
         } else {
             self.rng.below(n) as u32
@@ -548,7 +536,7 @@ impl Chain {
             self.record();
         }
         self.phase += 1;
-        if self.phase >= self.params.cycle {
+        if self.phase >= self.params.schedule.cycle {
             self.phase = 0;
         }
         if self.to < self.m && self.moves >= self.stage_start(self.to + 1) {
@@ -589,9 +577,9 @@ impl Chain {
 
     /// The state as u64 words: everything the chain's future depends on.
     pub fn save(&self) -> Vec<u64> {
-        let p = &self.params;
+        let (p, t) = (&self.params, &self.params.schedule);
         let mut w = vec![0x5345_514F_5054_0001, self.m as u64];
-        w.extend([p.t_hi.to_bits(), p.t_lo.to_bits(), p.cycle, p.focus.to_bits(), p.deep as u64, p.coarse as u64, p.from as u64, p.grow, p.aim as u64]);
+        w.extend([t.t_hi.to_bits(), t.t_lo.to_bits(), t.cycle, t.focus.to_bits(), p.deep as u64, p.coarse as u64, p.from as u64, p.grow, p.aim as u64]);
         w.extend(self.rng.state());
         w.extend([self.moves, self.accepted, self.phase, self.temp.to_bits()]);
         w.extend([self.target as u64, (self.target >> 64) as u64]);
@@ -615,10 +603,7 @@ impl Chain {
         let m = w[1] as u32;
         let n = 1usize << m;
         let params = Params {
-            t_hi: f64::from_bits(w[2]),
-            t_lo: f64::from_bits(w[3]),
-            cycle: w[4],
-            focus: f64::from_bits(w[5]),
+            schedule: Schedule { t_hi: f64::from_bits(w[2]), t_lo: f64::from_bits(w[3]), cycle: w[4], focus: f64::from_bits(w[5]) },
             deep: w[6] as u32,
             coarse: w[7] as u32,
             from: w[8] as u32,
@@ -852,7 +837,7 @@ mod tests {
         /// a sequence with the recorded s_k (brute force).
         #[test]
         fn annealing_keeps_the_sequence_and_exact_books(m in 1u32..=7, seed in any::<u64>(), steps in 1usize..600, coarse in 0u32..8) {
-            let params = Params { t_hi: 0.5, t_lo: 0.01, cycle: 97, focus: 0.6, deep: 6, coarse, from: 1 + (seed % m as u64) as u32, grow: seed % 3, aim: seed % 2 == 1 };
+            let params = Params { schedule: Schedule { t_hi: 0.5, t_lo: 0.01, cycle: 97, focus: 0.6 }, deep: 6, coarse, from: 1 + (seed % m as u64) as u32, grow: seed % 3, aim: seed % 2 == 1 };
             let mut c = Chain::new(start(m, seed), seed, params).unwrap();
             let stop = AtomicBool::new(false);
             for _ in 0..steps {
@@ -885,7 +870,8 @@ mod tests {
 
     #[test]
     fn deterministic_for_a_seed_any_thread_count_and_slicing() {
-        let params = Params { cycle: 20_000, grow: 40, ..Params::default() };
+        let d = Params::default();
+        let params = Params { schedule: Schedule { cycle: 20_000, ..d.schedule }, grow: 40, ..d };
         let stop = AtomicBool::new(false);
         let run = |threads: usize, slices: &[u64]| {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
