@@ -1,5 +1,6 @@
-//! What the annealer bindings (anneal.rs, flip.rs, sequence_build.rs) share: their keyword options
-//! (the schedule, the penalty by name), and the methods of a class wrapping a
+//! What the annealer bindings (anneal.rs, flip.rs, sequence_build.rs) share.
+//!
+//! Their keyword options (the schedule, the penalty by name), and the methods of a class wrapping a
 //! `tmsnets::search::annealing::Annealer` (run, best, status, moves).
 
 use pyo3::exceptions::PyTypeError;

@@ -1,7 +1,8 @@
-//! What the annealers (`anneal`: swaps in permutation nets, `flip`: nested digit flips, and for its
-//! schedule, Metropolis test and conflict set `sequence`) share: the parameters, the pair penalty,
-//! the temperature schedule, the Metropolis test, the set of points in conflict, the test of an
-//! involutive move, and the running of independent seeded chains with the best over them.
+//! The machinery every annealer shares (`anneal`, `flip`, and in part `sequence`).
+//!
+//! The parameters and the temperature schedule, the pair penalty, the Metropolis test, the set of
+//! points in conflict, the test of an involutive move, and the running of independent seeded chains
+//! with the best over them (`sequence` uses the schedule, the Metropolis test and the conflict set).
 
 use crate::bits::Rng;
 use crate::{bail, Result};
