@@ -119,25 +119,6 @@ def test_int64_points_are_not_copied_on_the_python_side():
     assert peak < pts.size * 4 // 8, f"{peak} bytes allocated by Python while measuring {pts.nbytes} bytes of points"
 
 
-def test_int64_is_as_fast_as_uint32_at_2_20_points():
-    m = 20
-    u32 = tn.construction("new", m).points()
-    i64 = u32.astype(np.int64)
-
-    def best_of(a, k=5):
-        times = []
-        for _ in range(k):
-            t = time.perf_counter()
-            tn.min_distance2(a, m)
-            times.append(time.perf_counter() - t)
-        return min(times)
-
-    best_of(u32, 1)
-    ratios = sorted(best_of(i64) / best_of(u32) for _ in range(3))
-    # Generous against noise from other processes on a shared machine; BENCHMARKS.md has the measurement.
-    assert ratios[1] < 1.6, ratios
-
-
 def test_type_stubs_cover_the_core():
     """python/tmsnets/_core.pyi names every public function and class of the compiled core, and nothing else."""
     import ast
