@@ -14,6 +14,9 @@
 //!   the 2^m rows qualify at each level, giving 2^(m(m−1)) matrices).
 //! - `AnyT`: every invertible C2 (Table 2; a singular C2 repeats y values).
 //! - `Restricted`: Sect. 3.2: C2 = [u; l C^(m−2) r; b] with the inner matrix fixed, t = 0.
+//!
+//! In `T0` only one net of each pair {C2, J·C2⁻¹·J} (the axis swap, which keeps d2 and t) is
+//! searched, and each optimum found is reported with its image (see `SwapOrder`).
 
 use super::conditions::Conditions;
 use super::{push_digits, RowShard, ShardResult, ShardedSearch, StopToken};
@@ -36,6 +39,8 @@ pub struct MatrixSearch {
     pub m: u32,
     pub space: Space,
     n: usize,
+    /// `T0` only: search one net of each axis-swap pair (None: every C2).
+    swap: Option<SwapOrder>,
 }
 
 impl MatrixSearch {
@@ -49,7 +54,14 @@ impl MatrixSearch {
                 bail!("the restricted search needs m ≥ 4 and an (m−2)×(m−2) inner matrix");
             }
         }
-        Ok(MatrixSearch { m, space, n: 1 << m })
+        let swap = (space == Space::T0).then(|| SwapOrder::new(m));
+        Ok(MatrixSearch { m, space, n: 1 << m, swap })
+    }
+
+    /// The same search without the axis-swap reduction (every t = 0 C2 visited; for comparisons).
+    pub fn without_swap_symmetry(mut self) -> Self {
+        self.swap = None;
+        self
     }
 
     /// The restricted search of Sect. 3.2 around C^(m−2) given by its columns.
@@ -117,6 +129,8 @@ impl ShardedSearch for MatrixSearch {
             y: vec![vec![0u16; self.n]; self.m as usize + 1],
             hits: vec![0u8; self.n],
             rows: Vec::with_capacity(self.m as usize),
+            linv: vec![0; self.m as usize],
+            u: vec![0; self.m as usize],
             floor: floor.max(1),
             res: ShardResult::new(),
         };
@@ -133,6 +147,10 @@ struct State<'a> {
     /// Scratch: hits[i] = 1 when the pair (i, i+dx) is close enough in cells to matter.
     hits: Vec<u8>,
     rows: Vec<u32>,
+    /// The factorisation C2 = L·U of the rows so far (see `SwapOrder`): linv[r] = row r of L⁻¹,
+    /// u[r] = row r of U (bit c = column c).
+    linv: Vec<u32>,
+    u: Vec<u32>,
     /// Prune below this: max(the floor given, the best found in this shard).
     floor: u64,
     res: ShardResult<Vec<u32>>,
@@ -179,6 +197,9 @@ impl RowShard for State<'_> {
         self.rows.truncate(k);
         self.rows.push(r);
         push_digits(&mut self.y, k, r);
+        if self.s.swap.is_some() {
+            lu_row(k, r, &mut self.linv, &mut self.u);
+        }
     }
 
     fn bound_prunes(&mut self, k: usize) -> bool {
@@ -198,6 +219,11 @@ impl State<'_> {
     /// Whether some pair's largest possible toroidal distance, given the top k bits of every y,
     /// is below the floor.
     fn bound_prunes(&mut self, k: usize) -> bool {
+        if let Some(sw) = &self.s.swap {
+            if sw.prunes(k, &self.linv, &self.u) {
+                return true;
+            }
+        }
         let m = self.s.m;
         let n = self.s.n;
         let w = 1u64 << (m - k as u32);
@@ -310,8 +336,15 @@ impl State<'_> {
             self.res.stats.leaves += 1;
             let d2 = self.exact_d2();
             if d2 >= self.floor {
-                let (rows, m32) = (&self.rows, self.s.m);
-                self.res.offer(d2, || cols_from_rows(rows, m32));
+                let c2 = cols_from_rows(&self.rows, self.s.m);
+                if self.s.swap.is_some() {
+                    // The image under the axis swap was not searched (or is C2 itself).
+                    let image = swap_axes(&c2, self.s.m).expect("t = 0 matrices are invertible");
+                    if image != c2 {
+                        self.res.offer(d2, || image);
+                    }
+                }
+                self.res.offer(d2, || c2);
                 self.floor = d2;
             }
             return;
@@ -325,6 +358,70 @@ impl State<'_> {
         let candidates = self.s.candidates(&self.rows[..k]);
         self.expand(k, candidates, |r| cond.holds(r));
     }
+}
+
+/// Which net of an axis-swap pair the `T0` search keeps, decided as early as the rows allow.
+///
+/// A t = 0 C2 has non-singular leading principal minors, so C2 = L·U with L lower and U upper
+/// unitriangular, uniquely. Then J·C2⁻¹·J = (J·U⁻¹·J)·(J·L⁻¹·J) is again such a product, so with
+/// B = L and A = J·U⁻¹·J (both lower unitriangular) the swap exchanges A and B. Keep C2 iff
+/// key(B) ≤ key(A) lexicographically, key(X) = the entries of X⁻¹ below the diagonal in a fixed
+/// order: of C2 and its image (distinct iff A ≠ B) exactly one is kept, a symmetric one once.
+/// After rows 0..k−1 the search knows L's top k rows, hence rows 0..k−1 of B⁻¹ = L⁻¹, and U's top
+/// k rows, hence rows m−k..m−1 of A⁻¹ = J·U·J; entry (r, c) of both is known once
+/// k ≥ max(r + 1, m − r), so the key lists entries in that order and a prefix whose known part
+/// already compares greater is cut. (Before depth ⌊m/2⌋ + 1 nothing is known of both: there the
+/// known parts of the two nets are independent, and no rule on prefixes can prune.)
+#[derive(Clone, Debug)]
+struct SwapOrder {
+    m: usize,
+    /// (r, c) of X⁻¹, in key order.
+    entries: Vec<(u8, u8)>,
+    /// known[k] = how many leading entries are known after k rows.
+    known: Vec<usize>,
+}
+
+impl SwapOrder {
+    fn new(m: u32) -> Self {
+        let m = m as usize;
+        let when = |r: usize| (r + 1).max(m - r);
+        let mut entries: Vec<(u8, u8)> = (1..m).flat_map(|r| (0..r).map(move |c| (r as u8, c as u8))).collect();
+        entries.sort_by_key(|&(r, c)| (when(r as usize), r, c));
+        let known = (0..=m).map(|k| entries.iter().filter(|&&(r, _)| when(r as usize) <= k).count()).collect();
+        SwapOrder { m, entries, known }
+    }
+
+    /// After rows 0..k−1 (linv, u as in the search's state): whether every completion has
+    /// key(B) > key(A), i.e. whether its image under the swap is the one searched.
+    #[inline]
+    fn prunes(&self, k: usize, linv: &[u32], u: &[u32]) -> bool {
+        let m = self.m;
+        for &(r, c) in &self.entries[..self.known[k]] {
+            let (r, c) = (r as usize, c as usize);
+            let b = linv[r] >> c & 1;
+            let a = u[m - 1 - r] >> (m - 1 - c) & 1;
+            if a != b {
+                return b > a;
+            }
+        }
+        false
+    }
+}
+
+/// Row k of the factorisation C2 = L·U (t = 0) from row k of C2 and the rows above: row k of U is
+/// row k of C2 plus the rows of U that clear its columns 0..k−1 (the pivot of U's row c is column
+/// c), and row k of L⁻¹ records which rows were added.
+#[inline]
+fn lu_row(k: usize, row: u32, linv: &mut [u32], u: &mut [u32]) {
+    let (mut v, mut comb) = (row, 1u32 << k);
+    for c in 0..k {
+        if v >> c & 1 == 1 {
+            v ^= u[c];
+            comb ^= linv[c];
+        }
+    }
+    u[k] = v;
+    linv[k] = comb;
 }
 
 /// The map C2 → J·C2⁻¹·J: swapping the two axes of the net (C2, J) and renumbering its points
@@ -344,6 +441,7 @@ mod tests {
     use crate::net::DigitalNet;
     use crate::quality::{digital_t, is_t0_s2};
     use crate::search::testing::{all_best, solve};
+    use crate::search::merge;
 
     fn d2_of(c2: &[u32], m: u32) -> u64 {
         let net = DigitalNet::new(m, vec![anti_identity(m), c2.to_vec()]).unwrap();
@@ -420,6 +518,99 @@ mod tests {
             assert_eq!(d2_of(&sw, m), d2, "{name}");
             assert!(is_t0_s2(&sw, m));
             assert_eq!(swap_axes(&sw, m).unwrap(), c);
+        }
+    }
+
+    /// The L·U factors of a t = 0 C2 (columns) by `lu_row`, as the search builds them.
+    fn factors(c2: &[u32], m: u32) -> (Vec<u32>, Vec<u32>) {
+        let (mut linv, mut u) = (vec![0; m as usize], vec![0; m as usize]);
+        for (k, &r) in rows(c2, m).iter().enumerate() {
+            lu_row(k, r, &mut linv, &mut u);
+        }
+        (linv, u)
+    }
+
+    /// The depths at which the swap rule cuts C2's prefix (empty: C2 is the net searched).
+    fn swap_cuts(c2: &[u32], m: u32) -> Vec<usize> {
+        let (linv, u) = factors(c2, m);
+        let sw = SwapOrder::new(m);
+        (0..=m as usize).filter(|&k| sw.prunes(k, &linv, &u)).collect()
+    }
+
+    proptest::proptest! {
+        /// The axis swap on random t = 0 matrices: d2 by the brute-force kernel and t by
+        /// counting every elementary interval are unchanged, and it is an involution.
+        #[test]
+        fn swap_axes_keeps_d2_and_t_of_random_t0_nets(m in 1u32..=8, seed in proptest::prelude::any::<u64>()) {
+            let mut rng = crate::bits::SplitMix64(seed);
+            let c2 = crate::search::conditions::random_t0(m, 2, |n| rng.below(n)).remove(0);
+            let sw = swap_axes(&c2, m).unwrap();
+            let pts = |c: &[u32]| DigitalNet::new(m, vec![anti_identity(m), c.to_vec()]).unwrap().points();
+            let (p, q) = (pts(&c2), pts(&sw));
+            proptest::prop_assert_eq!(crate::distance::min_distance2_brute(&p, 2, m, true).d2,
+                                      crate::distance::min_distance2_brute(&q, 2, m, true).d2);
+            proptest::prop_assert_eq!(crate::quality::point_set_t(&q, 2, m).unwrap(), 0);
+            proptest::prop_assert_eq!(crate::quality::point_set_t(&p, 2, m).unwrap(), 0);
+            proptest::prop_assert_eq!(swap_axes(&sw, m).unwrap(), c2);
+        }
+
+        /// The swap rule keeps exactly one net of each pair (both when they are one), and a
+        /// prefix it cuts is cut again at every later depth (so a cut never loses a kept net).
+        #[test]
+        fn swap_rule_keeps_one_of_each_pair(m in 1u32..=10, seed in proptest::prelude::any::<u64>()) {
+            let mut rng = crate::bits::SplitMix64(seed);
+            let c2 = crate::search::conditions::random_t0(m, 2, |n| rng.below(n)).remove(0);
+            let sw = swap_axes(&c2, m).unwrap();
+            let (a, b) = (swap_cuts(&c2, m), swap_cuts(&sw, m));
+            if sw == c2 {
+                proptest::prop_assert!(a.is_empty());
+            } else {
+                proptest::prop_assert!(a.is_empty() != b.is_empty(), "{:?} {:?}", a, b);
+            }
+            for cuts in [a, b] {
+                if let Some(&first) = cuts.first() {
+                    proptest::prop_assert_eq!(cuts, (first..=m as usize).collect::<Vec<_>>());
+                    proptest::prop_assert!(first > m as usize / 2, "no rule can cut before depth m/2 + 1");
+                }
+            }
+        }
+    }
+
+    /// The factors are those of C2: L⁻¹·C2 = U, L⁻¹ lower and U upper unitriangular.
+    #[test]
+    fn lu_rows_factor_c2() {
+        let mut rng = crate::bits::SplitMix64(3);
+        for m in 1..=10u32 {
+            for _ in 0..50 {
+                let c2 = crate::search::conditions::random_t0(m, 2, |n| rng.below(n)).remove(0);
+                let (linv, u) = factors(&c2, m);
+                let r = rows(&c2, m);
+                for k in 0..m as usize {
+                    let combo = (0..m as usize).filter(|&c| linv[k] >> c & 1 == 1).fold(0, |acc, c| acc ^ r[c]);
+                    assert_eq!(combo, u[k]);
+                    assert_eq!(linv[k] & !mask(k as u32 + 1), 0);
+                    assert_eq!(linv[k] >> k & 1, 1);
+                    assert_eq!(u[k] & mask(k as u32 + 1), 1 << k);
+                }
+            }
+        }
+    }
+
+    /// With and without the swap reduction: the same maximum and the same optima, fewer nodes.
+    #[test]
+    fn swap_reduced_search_lists_every_optimum() {
+        for m in 2..=6 {
+            let full = MatrixSearch::new(m, Space::T0).unwrap().without_swap_symmetry();
+            let half = MatrixSearch::new(m, Space::T0).unwrap();
+            for floor in [1, 0] {
+                let floor = if floor == 0 { search(&full, 2, 1).0 } else { floor };
+                assert_eq!(search(&half, 2, floor), search(&full, 2, floor), "m = {m}, floor {floor}");
+            }
+            // The optimum as the floor: both searches stop at it, and the reduced one visits fewer nodes.
+            let opt = search(&full, 2, 1).0;
+            let nodes = |s: &MatrixSearch| merge(&s.run_shards(&s.shards(2), opt, &StopToken::new())).stats.nodes;
+            let (f, h) = (nodes(&full), nodes(&half));
+            assert!(h <= f && (m < 5 || h < f), "m = {m}: {h} nodes against {f}");
         }
     }
 
