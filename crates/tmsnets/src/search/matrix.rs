@@ -18,7 +18,7 @@
 //! In `T0` only one net of each pair {C2, J·C2⁻¹·J} (the axis swap, which keeps d2 and t) is
 //! searched, and each optimum found is reported with its image (see `SwapOrder`).
 
-use super::conditions::Conditions;
+use super::conditions::{annihilator, Conditions};
 use super::{push_digits, RowShard, ShardResult, ShardedSearch, StopToken};
 use crate::isqrt;
 use crate::f2::{cols_from_rows, rows, Basis};
@@ -131,6 +131,8 @@ impl ShardedSearch for MatrixSearch {
             rows: Vec::with_capacity(self.m as usize),
             linv: vec![0; self.m as usize],
             u: vec![0; self.m as usize],
+            swap_cut: false,
+            singles: vec![Vec::new(); self.m as usize + 1],
             floor: floor.max(1),
             res: ShardResult::new(),
         };
@@ -151,6 +153,11 @@ struct State<'a> {
     /// u[r] = row r of U (bit c = column c).
     linv: Vec<u32>,
     u: Vec<u32>,
+    /// The swap rule cuts the rows pushed last (see `SwapOrder`).
+    swap_cut: bool,
+    /// singles[k]: the pairs (i, j, combination 2·b_i + b_j) that cut a child of the node at
+    /// depth k in one combination of their next digits only (see `child_conditions`).
+    singles: Vec<Vec<(u32, u32, u8)>>,
     /// Prune below this: max(the floor given, the best found in this shard).
     floor: u64,
     res: ShardResult<Vec<u32>>,
@@ -196,10 +203,16 @@ impl RowShard for State<'_> {
     fn push_row(&mut self, k: usize, r: u32) {
         self.rows.truncate(k);
         self.rows.push(r);
-        push_digits(&mut self.y, k, r);
-        if self.s.swap.is_some() {
+        if let Some(sw) = &self.s.swap {
             lu_row(k, r, &mut self.linv, &mut self.u);
+            // A prefix cut by the swap rule stays cut at every depth below (its first differing
+            // key entry does not change), so its digits are never read: skip them.
+            self.swap_cut = sw.prunes(k + 1, &self.linv, &self.u);
+            if self.swap_cut {
+                return;
+            }
         }
+        push_digits(&mut self.y, k, r);
     }
 
     fn bound_prunes(&mut self, k: usize) -> bool {
@@ -219,10 +232,8 @@ impl State<'_> {
     /// Whether some pair's largest possible toroidal distance, given the top k bits of every y,
     /// is below the floor.
     fn bound_prunes(&mut self, k: usize) -> bool {
-        if let Some(sw) = &self.s.swap {
-            if sw.prunes(k, &self.linv, &self.u) {
-                return true;
-            }
+        if self.swap_cut {
+            return true;
         }
         let m = self.s.m;
         let n = self.s.n;
@@ -272,8 +283,10 @@ impl State<'_> {
     /// four (b_i, b_j) would make the pair cut the child is known from the current cells; when the
     /// surviving combinations are an affine set (b_i = b_j, b_i ≠ b_j, b_i fixed, b_j fixed or one
     /// combination), they give one or two equations v·z = r. Children violating an equation are cut
-    /// without their own O(n) bound check; the survivors are still checked in full, so the result
-    /// is the same as checking every child.
+    /// without their own O(n) bound check. Every pair that can cut a child is visited here (a
+    /// child's cells are at least 2·c − 1 apart when the parent's are c apart), so the pairs with
+    /// one cutting combination, kept in `singles[k]`, are all the bound needs besides the
+    /// equations: a child meeting the equations is cut by the bound iff one of them matches it.
     fn child_conditions(&mut self, k: usize) -> Option<Conditions> {
         let m = self.s.m;
         let n = self.s.n;
@@ -284,6 +297,7 @@ impl State<'_> {
         let floor = self.floor;
         let nmask = n - 1;
         let mut cond = Conditions::default();
+        self.singles[k].clear();
         let parent_cells = 1u32 << k;
         let mut hits = std::mem::take(&mut self.hits);
         for dx in 1..=half {
@@ -314,7 +328,9 @@ impl State<'_> {
                         cut |= 1 << combo;
                     }
                 }
-                if !cond.add_pair(cut, i as u32, j as u32) {
+                if cut.count_ones() == 1 {
+                    self.singles[k].push((i as u32, j as u32, cut.trailing_zeros() as u8));
+                } else if !cond.add_pair(cut, i as u32, j as u32) {
                     self.hits = hits;
                     return None;
                 }
@@ -351,12 +367,51 @@ impl State<'_> {
         }
         // The pair conditions first: they usually show that no child survives, and cost less than
         // listing the candidate rows.
-        let Some(cond) = self.child_conditions(k) else {
+        let Some(mut cond) = self.child_conditions(k) else {
             self.res.stats.pruned += 1;
             return;
         };
+        if self.s.space == Space::T0 {
+            // t = 0 is one more equation on the next row (eq. 3: v·z = 1, z vanishing on the rows
+            // above cut to columns 0..k): solve for the children instead of filtering the 2^(m−1)
+            // candidates; the others count as pruned, as when filtered.
+            let mk = mask(k as u32 + 1);
+            let above: Vec<u32> = self.rows[..k].iter().map(|&r| r & mk).collect();
+            let z = annihilator(&above, k as u32 + 1).expect("a valid t = 0 prefix");
+            let children = if cond.add(z, 1) { cond.solutions(self.s.m) } else { Vec::new() };
+            self.res.stats.pruned += (1u64 << (self.s.m - 1)) - children.len() as u64;
+            self.expand_t0(k, children);
+            return;
+        }
         let candidates = self.s.candidates(&self.rows[..k]);
         self.expand(k, candidates, |r| cond.holds(r));
+    }
+}
+
+impl State<'_> {
+    /// The children of a `T0` node at depth k, which meet the equations of `child_conditions(k)`:
+    /// the bound of each is the list of one-combination pairs (as exact as `bound_prunes`, at the
+    /// floor the list was made with; if the floor rose since, the full check runs as well).
+    fn expand_t0(&mut self, k: usize, children: Vec<u32>) {
+        let floor = self.floor;
+        let singles = std::mem::take(&mut self.singles[k]);
+        let parity = |v: u32, i: u32| (v & i).count_ones() & 1;
+        for r in children {
+            if singles.iter().any(|&(i, j, combo)| 2 * parity(r, i) + parity(r, j) == combo as u32) {
+                self.res.stats.pruned += 1;
+                continue;
+            }
+            self.push_row(k, r);
+            if self.swap_cut || (self.floor != floor && self.bound_prunes(k + 1)) {
+                self.res.stats.pruned += 1;
+                continue;
+            }
+            self.descend(k + 1);
+            if !self.res.complete {
+                break;
+            }
+        }
+        self.singles[k] = singles;
     }
 }
 

@@ -210,11 +210,25 @@ pub(crate) trait RowShard {
     }
 }
 
-/// Level a+1 of the digits of every point from level a and the new row r: digit = parity(r & i).
+/// Level a+1 of the digits of every point from level a and the new row r: digit = parity(r & i),
+/// built by doubling (digit(i + 2^b) = digit(i) ^ bit b of r) rather than a popcount per point,
+/// which the baseline x86-64 target has no instruction for. The levels hold 2^m points.
 pub(crate) fn push_digits(levels: &mut [Vec<u16>], a: usize, r: u32) {
     let (lo, hi) = levels.split_at_mut(a + 1);
-    for (i, (out, &prev)) in hi[0].iter_mut().zip(&lo[a]).enumerate() {
-        *out = (prev << 1) | ((r & i as u32).count_ones() & 1) as u16;
+    let out = &mut hi[0];
+    debug_assert!(out.len().is_power_of_two());
+    out[0] = 0;
+    let mut len = 1;
+    while len < out.len() {
+        let bit = (r >> len.trailing_zeros() & 1) as u16;
+        let (done, next) = out.split_at_mut(len);
+        for (o, &d) in next[..len].iter_mut().zip(done.iter()) {
+            *o = d ^ bit;
+        }
+        len *= 2;
+    }
+    for (o, &prev) in out.iter_mut().zip(&lo[a]) {
+        *o |= prev << 1;
     }
 }
 
@@ -305,6 +319,23 @@ mod tests {
         }
         assert!(!s.is_valid_prefix(&[2]));
         assert!(!s.is_valid_prefix(&[0; 6]));
+    }
+
+    #[test]
+    fn push_digits_is_the_parity_of_row_and_index() {
+        let mut rng = crate::bits::SplitMix64(11);
+        for m in 0..=10u32 {
+            let n = 1usize << m;
+            let mut levels = vec![vec![0u16; n]; 3];
+            let rows = [rng.next_u64() as u32 & crate::mask(m), rng.next_u64() as u32 & crate::mask(m)];
+            push_digits(&mut levels, 0, rows[0]);
+            push_digits(&mut levels, 1, rows[1]);
+            for i in 0..n {
+                let d = |r: u32| ((r & i as u32).count_ones() & 1) as u16;
+                assert_eq!(levels[1][i], d(rows[0]));
+                assert_eq!(levels[2][i], 2 * d(rows[0]) + d(rows[1]));
+            }
+        }
     }
 
     #[test]
