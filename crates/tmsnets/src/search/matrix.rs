@@ -199,6 +199,26 @@ fn cell_hits(y: &[u16], dx: usize, cells: u32, t: u32, hits: &mut [u8]) -> bool 
     any != 0
 }
 
+/// The indices i with hits[i] ≠ 0 (each 0 or 1), read as eight bytes at a time (hits are sparse).
+#[inline]
+fn hit_indices(hits: &[u8]) -> impl Iterator<Item = usize> + '_ {
+    let words = hits.chunks_exact(8);
+    let tail = words.remainder().iter().enumerate().filter(|(_, &h)| h != 0).map(|(b, _)| hits.len() / 8 * 8 + b);
+    words
+        .enumerate()
+        .flat_map(|(k, c)| {
+            let mut w = u64::from_le_bytes(c.try_into().expect("eight bytes"));
+            std::iter::from_fn(move || {
+                (w != 0).then(|| {
+                    let b = w.trailing_zeros() / 8;
+                    w &= !(0xffu64 << (8 * b));
+                    8 * k + b as usize
+                })
+            })
+        })
+        .chain(tail)
+}
+
 impl RowShard for State<'_> {
     fn push_row(&mut self, k: usize, r: u32) {
         self.rows.truncate(k);
@@ -300,7 +320,8 @@ impl State<'_> {
         self.singles[k].clear();
         let parent_cells = 1u32 << k;
         let mut hits = std::mem::take(&mut self.hits);
-        for dx in 1..=half {
+        let mut alive = true;
+        'dx: for dx in 1..=half {
             let dx2 = dx * dx;
             if dx2 >= floor {
                 break;
@@ -315,7 +336,7 @@ impl State<'_> {
             if !cell_hits(y, dx as usize, parent_cells, t, &mut hits) {
                 continue;
             }
-            for i in (0..n).filter(|&i| hits[i] != 0) {
+            for i in hit_indices(&hits) {
                 let j = (i + dx as usize) & nmask;
                 let (yi, yj) = (2 * y[i] as i64, 2 * y[j] as i64);
                 // Bit (2·bi + bj) of `cut` is set when that combination makes the pair cut the child.
@@ -331,13 +352,13 @@ impl State<'_> {
                 if cut.count_ones() == 1 {
                     self.singles[k].push((i as u32, j as u32, cut.trailing_zeros() as u8));
                 } else if !cond.add_pair(cut, i as u32, j as u32) {
-                    self.hits = hits;
-                    return None;
+                    alive = false;
+                    break 'dx;
                 }
             }
         }
         self.hits = hits;
-        Some(cond)
+        alive.then_some(cond)
     }
 
     fn descend(&mut self, k: usize) {
@@ -676,6 +697,18 @@ mod tests {
         let (best, opt) = search(&s, 1, 1);
         assert_eq!(best, 98);
         assert!(opt.contains(&printed("fig12-m7").unwrap().1));
+    }
+
+    #[test]
+    fn hit_indices_are_the_nonzero_bytes() {
+        let mut rng = crate::bits::SplitMix64(5);
+        for len in [1usize, 2, 4, 7, 8, 9, 16, 64, 100, 256] {
+            for _ in 0..20 {
+                let hits: Vec<u8> = (0..len).map(|_| (rng.below(5) == 0) as u8).collect();
+                let want: Vec<usize> = (0..len).filter(|&i| hits[i] != 0).collect();
+                assert_eq!(hit_indices(&hits).collect::<Vec<_>>(), want);
+            }
+        }
     }
 
     #[test]
