@@ -72,6 +72,17 @@ def test_paper_results_m5_m6_and_table2():
         assert search("matrix", "--m", m, "--any-t")["d2"] == d2
 
 
+@pytest.mark.parametrize("m", [4, 5, 6])
+def test_t0_search_reproduces_every_committed_optimum(m):
+    # The core visits one net of each axis-swap pair and reports both: the list must still be the
+    # full one the committed results (made before that reduction) hold.
+    from tmsnets import results
+
+    want = results.load(f"matrix-t0-m{m}.json")
+    r = search("matrix", "--m", m)
+    assert (r["d2"], r["matrices"], r["t"]) == (want["d2"], want["matrices"], want["t"])
+
+
 def test_floor_above_the_maximum_finds_nothing():
     r = search("matrix", "--m", 5, "--floor", 30)
     assert r["d2"] is None and r["count"] == 0 and r["complete"]
