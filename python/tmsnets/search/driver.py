@@ -2,8 +2,9 @@
 
 A search tree is cut into shards (disjoint prefixes, enumerated in a fixed order). Shards run in
 batches of a fixed size, each batch in parallel on all cores (rayon, in the Rust core) or as tasks on
-Dask workers. Pruning never drops a candidate whose d2 reaches the floor, so the answer — the largest
-d2 and every optimum — is the same for any number of threads or machines and any batch order; only the
+Dask workers. Pruning never drops a candidate whose d2 reaches the floor (the t = 0 matrix search
+skips one net of each axis-swap pair but reports it with the other), so the answer — the largest d2
+and every optimum — is the same for any number of threads or machines and any batch order; only the
 node counts depend on how early good floors are found.
 
 After each batch the checkpoint is written atomically (temporary file + rename), so a search killed
