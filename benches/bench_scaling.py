@@ -2,7 +2,7 @@
 """One thread against two for every search and annealer: the same fixed work (a whole exhaustive
 search, or a fixed number of moves per chain) timed with --threads 1 and --threads 2.
 
-    python benches/bench_scaling.py [--repeats 2] [--quick] [--out FILE]
+    python benches/bench_scaling.py [--repeats 2] [--quick] [--only TEXT,...] [--out FILE]
 
 Each run is a fresh `tmsnets` subprocess; wall seconds are the search's own when it reports them,
 else the subprocess's. Runs alternate 1, 2, 1, 2, ... so that a change of load hits both alike; the
@@ -23,20 +23,20 @@ CLI = [sys.executable, "-m", "tmsnets"]
 
 
 def cases(quick: bool):
-    moves = 300_000 if quick else 2_000_000
+    moves = 300_000 if quick else 20_000_000
     yield "matrix t=0, m = 7", ["search", "matrix", "--m", "7", "--no-progress", "--json"]
     yield "matrix t=0 any t, m = 6", ["search", "matrix", "--m", "6", "--any-t", "--floor", "1", "--no-progress", "--json"]
     yield "restricted, m = 10", ["search", "restricted", "--m", "10", "--no-progress", "--json"]
     yield "matrix3 (0,m,3), m = 6", ["search", "matrix3", "--m", "6", "--no-progress", "--json"]
-    yield "permutation, m = 5, floor 1", ["search", "permutation", "--m", "5", "--floor", "1", "--no-progress", "--json"]
+    yield "permutation, m = 5, floor 26", ["search", "permutation", "--m", "5", "--floor", "26", "--no-progress", "--json"]
     yield (f"improve (swaps), m = 12, 2 chains × {moves}",
            ["improve", "--m", "12", "--moves", str(moves), "--chains", "2", "--seed", "1", "--no-progress", "--json",
             "-o", "{tmp}/improve.json", "--force"])
-    yield (f"improve3 (flips), m = 10, 2 chains × {moves // 4}",
-           ["improve3", "--m", "10", "--moves", str(moves // 4), "--chains", "2", "--seed", "1", "--no-progress",
+    yield (f"improve3 (flips), m = 10, 2 chains × {moves // 40}",
+           ["improve3", "--m", "10", "--moves", str(moves // 40), "--chains", "2", "--seed", "1", "--no-progress",
             "--json", "-o", "{tmp}/improve3.json"])
-    yield (f"sequence build, m = 12, 2 sets × {moves}",
-           ["sequence", "build", "--m", "12", "--moves", str(moves), "--sets", "2", "--seed", "1", "--json",
+    yield (f"sequence build, m = 12, 2 sets × {moves // 2}",
+           ["sequence", "build", "--m", "12", "--moves", str(moves // 2), "--sets", "2", "--seed", "1", "--json",
             "-o", "{tmp}/seq.npy"])
 
 
@@ -65,6 +65,7 @@ def main():
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--out", default=None)
+    ap.add_argument("--only", default=None, help="run only the cases whose label contains this text (comma-separated)")
     a = ap.parse_args()
     load = open("/proc/loadavg").read().split()[:3]
     lines = [f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} cores, load before {' '.join(load)}. "
@@ -72,6 +73,8 @@ def main():
              "| work | 1 thread (s) | 2 threads (s) | speed-up | same answer |", "|---|---|---|---|---|"]
     with tempfile.TemporaryDirectory() as tmp:
         for label, args in cases(a.quick):
+            if a.only and not any(w in label for w in a.only.split(",")):
+                continue
             t1 = t2 = float("inf")
             answers = set()
             for _ in range(a.repeats):
