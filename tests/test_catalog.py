@@ -80,3 +80,19 @@ def test_results_are_package_data():
     for e in catalog.load():
         if e.get("source"):
             assert (pkg / e["source"]).is_file(), e["source"]
+
+
+def test_the_m8_matrix_search_result_rechecks():
+    """results/matrix-t0-m8.json (the complete t = 0 search, floor 208): a sample of its optima
+    recomputed by the kernels (t by counting every elementary interval, d2 by the grid), none repeated."""
+    import random
+
+    from tmsnets import results
+
+    r = results.load("matrix-t0-m8.json")
+    assert r["complete"] and r["d2"] == 208 and r["count"] == len(r["matrices"])
+    assert len({tuple(c) for c in r["matrices"]}) == len(r["matrices"])
+    for c2 in random.Random(8).sample(r["matrices"], 12):
+        pts = tn.digital_net([tn.anti_identity(8), c2], 8)
+        assert tn.t_value(pts, 8) == 0
+        assert tn.min_distance2(pts, 8) == 208
