@@ -40,26 +40,36 @@ def test_core_errors_are_value_errors_with_the_message(call, message):
     assert message in str(e.value)
 
 
+def _long_search():
+    """m = 8 shards at floor 1: nothing is pruned by distance, minutes of work (the searches keep
+    getting faster, so a size that once took seconds may now finish before the test looks)."""
+    s = _core.Search("matrix", 8)
+    return s, s.shards(2)[:64]
+
+
 def test_the_gil_is_released_during_a_long_search():
-    s = _core.Search("matrix", 6)
-    shards = s.shards(2)
+    s, shards = _long_search()
+    token = _core.StopToken()
     out = {}
-    worker = threading.Thread(target=lambda: out.setdefault("r", s.run(shards, 1)))
+    worker = threading.Thread(target=lambda: out.setdefault("r", s.run(shards, 1, token)))
     worker.start()
-    ticks = 0
-    while worker.is_alive():  # runs only if the search does not hold the GIL
+    ticks, start = 0, time.time()
+    while worker.is_alive() and time.time() - start < 0.5:  # runs only if the search does not hold the GIL
         ticks += 1
         time.sleep(0.001)
-    worker.join()
-    assert ticks > 50, f"the main thread ran only {ticks} times during the search"
-    assert all(o.complete for o in out["r"])
-    top = max(out["r"], key=lambda o: o.best or 0)
-    assert all(tn.min_distance2(tn.digital_net([tn.anti_identity(6), c], 6), 6) == top.best for c in top.optima)
+    still_running = worker.is_alive()
+    token.stop()
+    worker.join(timeout=30)
+    assert still_running, "the search ended within 0.5 s: the test needs a longer one"
+    assert ticks > 50, f"the main thread ran only {ticks} times in 0.5 s of search"
+    # what finished before the stop is still right
+    for o in out["r"]:
+        if o.complete and o.best is not None:
+            assert all(tn.min_distance2(tn.digital_net([tn.anti_identity(8), c], 8), 8) == o.best for c in o.optima)
 
 
 def test_a_stop_token_set_from_another_thread_ends_the_shards():
-    s = _core.Search("matrix", 7)
-    shards = s.shards(2)[:64]  # minutes of work at floor 1
+    s, shards = _long_search()
     token = _core.StopToken()
     out = {}
     worker = threading.Thread(target=lambda: out.setdefault("r", s.run(shards, 1, token)))
