@@ -108,8 +108,9 @@ def ordered_catalog(max_m: int = 11) -> str:
     (0,2)-sequence (sequence/order.py), or why it has none."""
     lines = ["| m | catalog r | orderable | best order's r_k, k = 1..m | smallest |", "|---|---|---|---|---|"]
     for m in range(2, max_m + 1):
-        pts = catalog.entry_points(catalog.best(m))
-        full = catalog.packing_fraction(catalog.best(m)["d2"], m)
+        entry = catalog.best(m)
+        pts = catalog.entry_points(entry)
+        full = catalog.packing_fraction(entry["d2"], m)
         try:
             o = order_net(pts, m)
         except NotOrderable as e:

@@ -267,6 +267,16 @@ def run(spec: SearchSpec, *, checkpoint: str | Path | None = None, resume: bool 
     return finish(spec, state)
 
 
+def _record(batch, results, state, ckpt, bar, start):
+    """Count a finished batch, write the checkpoint, move the progress bar."""
+    for i, r in zip(batch, results):
+        state.add(i, r)
+    state.seconds = time.time() - start
+    if ckpt:
+        save_checkpoint(ckpt, state)
+    bar.update(sum(1 for i in batch if state.done[i]), state)
+
+
 def _run_local(spec, plan, batches, state, ckpt, bar, start, sigint):
     """Two batches in flight, so that the core left idle by a batch's last shard already works on the
     next one. Batch j ≥ 2 is given the best after batches 0..j-2 (it is submitted once batch j-2 is
@@ -282,12 +292,7 @@ def _run_local(spec, plan, batches, state, ckpt, bar, start, sigint):
                 break
             except FuturesTimeout:
                 continue
-        for i, r in zip(batch, results):
-            state.add(i, r)
-        state.seconds = time.time() - start
-        if ckpt:
-            save_checkpoint(ckpt, state)
-        bar.update(sum(1 for i in batch if state.done[i]), state)
+        _record(batch, results, state, ckpt, bar, start)
 
     with ThreadPoolExecutor(max_workers=2) as pool:
         try:
@@ -340,12 +345,7 @@ def _run_dask(spec, plan, batches, state, address, ckpt, bar, start, sigint):
         ac = as_completed(list(futures))
         for f in ac:
             b = futures.pop(f)
-            for i, r in zip(b, f.result()):
-                state.add(i, r)
-            state.seconds = time.time() - start
-            if ckpt:
-                save_checkpoint(ckpt, state)
-            bar.update(len(b), state)
+            _record(b, f.result(), state, ckpt, bar, start)
             if sigint.requested:
                 for f in futures:
                     f.cancel()

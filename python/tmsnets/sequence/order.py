@@ -126,21 +126,15 @@ def order_net(points, bits: int = BITS) -> Ordering:
         masks = _split(seq[idx], k)
         optimal &= len(masks) == 2
         s_here = _d2(seq[idx]) << k
-        choices = []
-        for mask in masks:
-            first, second = idx[mask], idx[~mask]
-            chain, order_first = best(first, k - 1)
-            choices.append((tuple(sorted(chain + (s_here,))), order_first, second))
-        chain, order_first, second = max(choices, key=lambda c: c[0])
-        _, order_second = best_rest(second, k - 1)
-        return chain, np.concatenate([order_first, order_second])
+        # the complement of every split is a split too: each half's best order is also the order of
+        # the other half when that one comes second
+        halves = {mask.tobytes(): best(idx[mask], k - 1) for mask in masks}
 
-    def best_rest(idx: np.ndarray, k: int):
-        """Any valid order of a non-prefix block (no prefix of the sequence lies inside it)."""
-        if k == 0:
-            return (), idx
-        mask = _split(seq[idx], k)[0]
-        return (), np.concatenate([best_rest(idx[mask], k - 1)[1], best_rest(idx[~mask], k - 1)[1]])
+        def chain(mask):
+            return tuple(sorted(halves[mask.tobytes()][0] + (s_here,)))
+
+        first = max(masks, key=chain)
+        return chain(first), np.concatenate([halves[first.tobytes()][1], halves[(~first).tobytes()][1]])
 
     _, order = best(np.arange(n), m)
     ordered = seq[order]
