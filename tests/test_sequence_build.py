@@ -221,10 +221,14 @@ def test_a_shorter_start_is_extended_and_kept_as_the_prefix(tmp_path):
     assert long.shape == (256, 2) and np.array_equal(long[:32], short["points"]) and is_sequence_slow(long)
     r = build(8, moves=0, seed=3, progress=False, start=short["points"])[0]
     assert np.array_equal(r["points"], long) and r["s"][:5] == short["s"]
-    swapped = short["points"][[1, 0] + list(range(2, 32))]  # a sequence still, but not Sobol's order
+    swapped = short["points"][[1, 0] + list(range(2, 32))]  # a sequence still, not in Sobol's order
     assert is_sequence_slow(swapped)
-    with pytest.raises(ValueError, match="not an Owen scramble of Sobol'"):
-        _core.extend_sequence(swapped, 8)
+    e = _core.extend_sequence(swapped, 8)  # relabelled first: every prefix keeps its points
+    assert is_sequence_slow(e)
+    for k in range(1, 6):
+        assert sorted(map(tuple, e[:1 << k].tolist())) == sorted(map(tuple, swapped[:1 << k].tolist()))
+    with pytest.raises(ValueError, match="not a"):
+        _core.extend_sequence(short["points"][[0, 2, 1] + list(range(3, 32))], 8)  # no longer a sequence
 
 
 SHIPPED = sorted(DATA.glob("m*-set*.npy"))
@@ -242,3 +246,85 @@ def test_shipped_sets_are_sequences_with_the_recorded_prefix_d2(path):
     recorded = json.loads((DATA / "sets.json").read_text())[path.name]
     assert [int(v) for v in recorded["s"]] == s
     assert recorded["r"] == [round(v, 4) for v in r_values(s)]
+
+
+def best_xor_chain(p: np.ndarray) -> tuple[list[int], list[int]]:
+    """(the prefix chain s_1..s_m as it is, the best chain of any reordering i -> i ^ c).
+
+    i -> i ^ c maps aligned blocks onto aligned blocks, so the reordered set is a sequence again and its
+    prefix of 2^k points is the aligned block holding index c: the chain of c is s of the blocks c >> k.
+    Every block's d2 is measured once (by the core's grid kernel); chains are compared sorted, exactly."""
+    n, m = len(p), len(p).bit_length() - 1
+    q = [None] + [[int(_core.min_distance2(np.ascontiguousarray(p[b << k:(b + 1) << k]), 32, True)[0]) << k
+                   for b in range(n >> k)] for k in range(1, m + 1)]
+    cs = np.arange(0, n, 2)
+    approx = np.min([np.array(q[k], dtype=float)[cs >> k] for k in range(1, m + 1)], axis=0)
+    now = [q[k][0] for k in range(1, m + 1)]
+    best = sorted(now)
+    for c in cs[approx >= min(now) * (1 - 1e-9)]:  # a better chain has at least as large a minimum
+        best = max(best, sorted(q[k][int(c) >> k] for k in range(1, m + 1)))
+    return now, best
+
+
+@pytest.mark.skipif(not SHIPPED, reason="no shipped sets")
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_shipped_sets_are_in_their_best_prefix_order(path):
+    """datatable --reorder (order_net) left no better prefix chain among the index-XOR reorderings:
+    checked here by another method, every aligned block measured on its own."""
+    now, best = best_xor_chain(np.load(path))
+    assert sorted(now) == best
+
+
+def test_best_xor_chain_finds_a_better_order():
+    # A scrambled Sobol' sequence in Sobol's order is not in its best prefix order; the XOR found is.
+    p = build(6, moves=0, seed=4, progress=False)[0]["points"]
+    now, best = best_xor_chain(p)
+    assert best > sorted(now)
+    from tmsnets.sequence.order import order_net
+    o = order_net(p)
+    assert is_sequence_slow(o.points) and sorted(o.s) == best
+
+
+def partners_slow(p: np.ndarray, L: int):
+    """The literal definition: for each new point, the earlier point whose L-1 leading digits it shares."""
+    h, lead = 1 << (L - 1), lambda v: int(v) >> (32 - (L - 1))
+    return tuple(np.array([next(j for j in range(h) if lead(p[j, c]) == lead(p[i, c])) for i in range(h, 2 * h)])
+                 for c in (0, 1))
+
+
+@pytest.mark.parametrize("name", ["pmj02", "pmj02bn", "sobol", "sobol-owen"])
+def test_new_points_complete_rectangles_of_earlier_pairs(name):
+    """Every level of every (0,2)-sequence we have adds the missing corners of axis-parallel rectangles
+    spanned by pairs of earlier points: checked on the baselines, whose constructions (pmj02's strata
+    choices, pmj02bn's best candidates) know nothing of Sobol's pairs, and on a shipped set."""
+    from tmsnets.sequence import baseline
+    from tmsnets.sequence.analysis import is_rectangle_completion, partners
+    for seed in range(2):
+        p = baseline(name, 9, seed)
+        for L in range(2, 10):
+            px, qy = partners(p, L)
+            if L <= 6:
+                sx, sy = partners_slow(p, L)
+                assert np.array_equal(px, sx) and np.array_equal(qy, sy)
+            assert is_rectangle_completion(p, L)
+    if SHIPPED:
+        p = np.load(SHIPPED[0])
+        assert all(is_rectangle_completion(p, L) for L in range(2, 17))
+    swapped = baseline(name, 6, 0)[[*range(32), 33, 32, *range(34, 64)]]  # two new points exchanged: still
+    assert is_rectangle_completion(swapped, 6)
+
+
+def test_the_rectangle_test_can_say_no():
+    from tmsnets.sequence.analysis import is_rectangle_completion, partners
+    # Old point j in x- and y-strip j (width 1/4); new point j in x-strip j, y-strip cycle[j]: a 3-cycle
+    # pairs no rectangle. Each strip holds one point of each half, in opposite halves of the strip.
+    cycle = [1, 2, 0, 3]
+    pts = [[j << 30, j << 30] for j in range(4)] + [[j << 30 | 1 << 29, cycle[j] << 30 | 1 << 29] for j in range(4)]
+    assert [list(v) for v in partners(pts, 3)] == [[0, 1, 2, 3], cycle]
+    assert not is_rectangle_completion(pts, 3)
+    pts[4:8] = [[j << 30 | 1 << 29, (j ^ 1) << 30 | 1 << 29] for j in range(4)]  # pairs (0 1), (2 3)
+    assert is_rectangle_completion(pts, 3)
+    with pytest.raises(ValueError, match="not both"):
+        partners([[0, 0]] * 8, 3)
+    with pytest.raises(ValueError, match="level must be"):
+        partners(pts, 4)

@@ -167,9 +167,9 @@ fn sequence_prefix_quality(py: Python<'_>, points: PyReadonlyArray2<u32>) -> PyR
     Ok(py.detach(|| sequence::prefix_quality(&p)))
 }
 
-/// 2^m points continuing `points` (an Owen scramble of Sobol's first 2^k points in Sobol's order, as a
-/// sequence built from the default start is): the same scramble where the prefix fixes it, seeded
-/// random flips elsewhere.
+/// 2^m points continuing `points` (any (0,2)-sequence of 2^k points, first put in Sobol's labelling,
+/// which keeps every prefix's points): the Owen scramble of Sobol' it is, where the prefix fixes it,
+/// seeded random flips elsewhere.
 #[pyfunction]
 #[pyo3(signature = (points, m, seed=0))]
 fn extend_sequence<'py>(py: Python<'py>, points: PyReadonlyArray2<u32>, m: u32, seed: u64) -> PyResult<Bound<'py, PyArray2<u32>>> {

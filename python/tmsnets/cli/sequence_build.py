@@ -38,7 +38,7 @@ def _out_path(pattern: str, k: int, sets: int) -> Path:
 @click.option("--grow", type=int, default=8, show_default=True, help="level k joins the energy after grow * (2^k - 4) moves (0: all at once)")
 @click.option("--start", type=click.Path(exists=True, dir_okay=False), default=None,
               help="start every set from this (0,2)-sequence (npy/json/txt/csv, 32-bit integers) instead of scrambled Sobol'; "
-                   "one of 2^k < 2^m points (built from the default start) is extended by continuing its scramble")
+                   "one of 2^k < 2^m points is extended by continuing its Owen scramble of Sobol' (every prefix keeps its points)")
 @click.option("--start-scramble", type=click.IntRange(0, 32), default=0, show_default=True,
               help="with --start: each set Owen-scrambles this many leading digits of it with its own seed (sets that differ at coarse scales)")
 @click.option("-o", "--output", required=True, help="FILE.npy (uint32 (2^m, 2)); with several sets '{set}' in FILE, or -set<k> is appended")

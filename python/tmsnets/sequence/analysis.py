@@ -156,3 +156,36 @@ def analyze_sequence(points, bits: int = BITS) -> SequenceAnalysis:
             d2, count, i, j = dist
             stats.append(PrefixStats(k, n, t, int(d2), int(count), (int(i), int(j)), d2 * n * _HEX / 4**b))
     return SequenceAnalysis(int(m), int(b), tuple(stats), tuple(bad), WorstPrefix(int(wn), int(b), int(wd2), int(wd2n), (int(wi), int(wj))))
+
+
+def partners(points, level: int, bits: int = BITS) -> tuple[np.ndarray, np.ndarray]:
+    """For the points first in prefix `level` L ≥ 2 (indices 2^(L-1) .. 2^L - 1): the earlier point in the
+    same x-strip of width 2^-(L-1) and the earlier one in the same y-strip (indices below 2^(L-1)).
+
+    Both halves of the first 2^L points are (0,L-1,2)-nets, so each such strip holds exactly one earlier
+    point and one new one, in opposite halves of the strip: a new point lies within 2^-(L-1) of its
+    x-partner's x and of its y-partner's y. ValueError if the points are not a sequence this deep."""
+    a = as_sequence(points, bits)
+    L = int(level)
+    if not 2 <= L <= a.shape[0].bit_length() - 1:
+        raise ValueError(f"level must be in 2..{a.shape[0].bit_length() - 1}, got {level}")
+    h, shift = 1 << (L - 1), bits - (L - 1)
+    out = []
+    for c in (0, 1):
+        old, new = a[:h, c] >> shift, a[h:2 * h, c] >> shift
+        if len(np.unique(old)) != h or len(np.unique(new)) != h:
+            raise ValueError(f"the two halves of the first {2 * h} points are not both (0,{L - 1},2)-nets: "
+                             f"a strip of width 2^-{L - 1} holds two points of one half")
+        strip = np.empty(h, dtype=np.int64)
+        strip[old] = np.arange(h)
+        out.append(strip[new])
+    return out[0], out[1]
+
+
+def is_rectangle_completion(points, level: int, bits: int = BITS) -> bool:
+    """Whether the new points of `level` pair up as the missing corners of rectangles: if new point i has
+    x-partner p and y-partner q, the new point whose x-partner is q has y-partner p (see `partners`)."""
+    px, qy = partners(points, level, bits)
+    by_x = np.empty_like(px)
+    by_x[px] = np.arange(len(px))
+    return bool(np.all(qy[by_x[qy]] == px))

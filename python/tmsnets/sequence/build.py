@@ -115,7 +115,8 @@ def build(m: int, sets: int = 1, seed: int = 0, moves: int | None = None, second
     """Run the optimiser for `moves` moves per set (reproducible) or `seconds` of wall time; return per set
     {points, s, r, moves, ...} of the best state found, each re-checked by counting. `start`: a (0,2)-sequence
     of 2^m points (uint32 (2^m, 2)) every set starts from, instead of Sobol' scrambled per set; a shorter one
-    (2^k points, built from the default start) is first extended by continuing its Owen scramble of Sobol'. `start_scramble`:
+    (any (0,2)-sequence of 2^k points) is first extended by continuing its Owen scramble of Sobol' (`_core.extend_sequence`:
+    it is first put in Sobol's labelling, which keeps every prefix's points and changes the order inside the other blocks). `start_scramble`:
     each set Owen-scrambles that many leading digits of the start with its own seed (the sets then differ at
     coarse scales rather than only by their moves)."""
     budget.check(m, (1, 20), sets, "sets", seconds, moves)

@@ -1,9 +1,12 @@
 """Re-verify the shipped sequence sets and write their r_k table (data/sets.json, data/README.md's table).
 
-    python -m tmsnets.sequence.datatable [--run RUN.json ...]
+    python -m tmsnets.sequence.datatable [--run RUN.json ...] [--reorder]
 
 Every set is recounted (the (0,2)-sequence property) and its prefix d2 recomputed exactly; `--run` adds
-the moves and seconds of the `sequence build --json` output that made the files.
+the moves and seconds of the `sequence build --json` output that made the files. `--reorder` then puts
+every set in its best prefix order (`order_net`, as `tmsnets sequence order` does: which half of every
+prefix block comes first, every aligned block still a net) where that is strictly better, in place, and
+keeps the annealed chain as `annealed_s`.
 """
 from __future__ import annotations
 
@@ -15,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .build import check, r_values
+from .order import order_net
 
 DATA = Path(__file__).resolve().parent / "data"
 BEGIN, END = "<!-- r_k table: written by python -m tmsnets.sequence.datatable -->", "<!-- end of table -->"
@@ -50,6 +54,7 @@ def table(sets: dict) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", action="append", default=[], help="a sequence build --json output")
+    ap.add_argument("--reorder", action="store_true", help="put every set in its best prefix order, in place")
     a = ap.parse_args(argv)
     paths = sorted(DATA.glob("m*-set*.npy"))
     sets = measure(paths)
@@ -63,9 +68,18 @@ def main(argv=None) -> int:
                 sets[name].update(moves=res["moves"], seed=r["seed"], seconds=r["seconds"], set=res["set"])
     old = json.loads((DATA / "sets.json").read_text()) if (DATA / "sets.json").exists() else {}
     for n, v in sets.items():  # keep the run data of files not rebuilt now
-        for key in ("moves", "seed", "seconds", "set"):
+        for key in ("moves", "seed", "seconds", "set", "annealed_s"):
             if key not in v and key in old.get(n, {}) and old[n]["s"] == v["s"]:
                 v[key] = old[n][key]
+    if a.reorder:
+        for p in paths:
+            v = sets[p.name]
+            o = order_net(np.load(p))
+            if sorted(o.s) > sorted(int(x) for x in v["s"]):
+                np.save(p, o.points)
+                s = check(np.load(p))  # recounted and remeasured as written
+                v.setdefault("annealed_s", v["s"])
+                v.update(s=[str(x) for x in s], r=[round(x, 4) for x in r_values(s)])
     (DATA / "sets.json").write_text(json.dumps(sets, indent=1) + "\n")
     readme = DATA / "README.md"
     text = readme.read_text() if readme.exists() else f"{BEGIN}\n{END}\n"

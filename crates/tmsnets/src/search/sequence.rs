@@ -135,13 +135,38 @@ pub fn owen_leading(points: &mut [[u32; 2]], seed: u64, depth: u32) {
     }
 }
 
-/// A (0,2)-sequence of 2^m points whose first points are `prefix`, an Owen scramble of Sobol's first
-/// points in Sobol's order (as every sequence annealed from the default start is; one annealed from
-/// another start, such as an ordered net, in general is not). The prefix fixes the flip of every node of the
-/// two digit trees that holds one of its points (flip = Sobol' digit XOR the prefix's digit); nodes it
-/// does not reach get seeded random flips as in `owen32`. So the result is an Owen scramble of
-/// Sobol's 2^m points, hence a (0,2)-sequence, equal to `prefix` on its points. Errors when the
-/// prefix is not such a scramble (two of its points disagree on a node's flip).
+/// The same points, relabelled the way Sobol' labels its own: level by level, the new point that
+/// shares its L−1 leading x digits with label j < 2^(L−1) becomes label j + 2^(L−1) (as in Sobol',
+/// whose x is the bit-reversed index). Every prefix of 2^k points keeps its points; only the order
+/// inside the second half of each prefix changes. The input must be a (0,2)-sequence (checked by the
+/// callers): then both halves of every prefix are nets, so each x-strip of width 2^-(L−1) holds one
+/// point of each half.
+pub fn sobol_labels(points: &[[u32; 2]]) -> Vec<[u32; 2]> {
+    let n = points.len();
+    let mut out: Vec<[u32; 2]> = points[..n.min(2)].to_vec();
+    let mut label = vec![0u32; (n / 2).max(1)];
+    for l in 2..=n.trailing_zeros() {
+        let (h, shift) = (1usize << (l - 1), 33 - l);
+        for (j, p) in out.iter().enumerate() {
+            label[(p[0] >> shift) as usize] = j as u32;
+        }
+        let mut new = vec![[0u32; 2]; h];
+        for p in &points[h..2 * h] {
+            new[label[(p[0] >> shift) as usize] as usize] = *p;
+        }
+        out.extend(new);
+    }
+    out
+}
+
+/// A (0,2)-sequence of 2^m points whose first 2^k points are those of `prefix`, a (0,2)-sequence of
+/// 2^k ≤ 2^m points, put in Sobol's labelling by [`sobol_labels`] (which keeps every prefix's points).
+/// In that labelling every sequence we have met is an Owen scramble of Sobol's first points, and the
+/// prefix fixes the flip of every node of the two digit trees that holds one of its points (flip =
+/// Sobol' digit XOR the prefix's digit); nodes it does not reach get seeded random flips as in
+/// `owen32`. So the result is an Owen scramble of Sobol's 2^m points, hence a (0,2)-sequence, and its
+/// first 2^k points are the relabelled prefix. Errors when the prefix is not a sequence, or (never
+/// seen) when the relabelled prefix is not such a scramble (two of its points disagree on a flip).
 pub fn extend(prefix: &[[u32; 2]], m: u32, seed: u64) -> Result<Vec<[u32; 2]>> {
     use std::collections::HashMap;
     let n0 = prefix.len();
@@ -149,6 +174,7 @@ pub fn extend(prefix: &[[u32; 2]], m: u32, seed: u64) -> Result<Vec<[u32; 2]>> {
         bail!("extending needs a prefix of 2^k points, 1 ≤ 2^k ≤ 2^m, 1 ≤ m ≤ {MAX_M}; got {n0} points, m = {m}");
     }
     check_sequence(prefix)?;
+    let prefix = &sobol_labels(prefix)[..];
     let orig = sobol02(m);
     let mut out = orig.clone();
     for c in 0..2 {
@@ -159,7 +185,7 @@ pub fn extend(prefix: &[[u32; 2]], m: u32, seed: u64) -> Result<Vec<[u32; 2]>> {
                 let key = (d, leading(o[c], d));
                 let flip = ((o[c] ^ p[c]) >> (31 - d)) & 1;
                 if *known.entry(key).or_insert(flip) != flip {
-                    bail!("the start is not an Owen scramble of Sobol' (0,2)-sequence: it cannot be extended");
+                    bail!("the start, in Sobol's labelling, is not an Owen scramble of Sobol' (0,2)-sequence: it cannot be extended");
                 }
             }
         }
@@ -1029,10 +1055,46 @@ mod tests {
             assert_eq!(extend(&p, m, 7).unwrap(), e); // seeded
         }
         let mut p = start(4, 1);
-        p.swap(2, 3); // still a sequence, but no longer Sobol's order under a scramble
+        p.swap(2, 3); // still a sequence, no longer in Sobol's order: relabelled, then extended
         assert!(check_sequence(&p).is_ok());
+        let e = extend(&p, 6, 0).unwrap();
+        assert_eq!(&e[..16], &sobol_labels(&p)[..]);
+        assert_eq!(&e[..16], &start(4, 1)[..]);
+        p.swap(1, 2); // not a sequence: the first two points are both in one half
         assert!(extend(&p, 6, 0).is_err());
         assert!(extend(&start(5, 1), 4, 0).is_err());
+    }
+
+    /// Sequences made without flips (pmj02's strata, pmj02bn's best candidates, and Sobol' scrambled
+    /// then reordered by a random index XOR) are, in Sobol's labelling, Owen scrambles of Sobol': they
+    /// extend, and the relabelling keeps every prefix's points.
+    #[test]
+    fn sequences_of_every_construction_relabel_and_extend() {
+        use crate::construct::pmj;
+        let prefix_sets = |p: &[[u32; 2]], k: u32| {
+            let mut v = p[..1 << k].to_vec();
+            v.sort_unstable();
+            v
+        };
+        for m in [2u32, 5, 8] {
+            for seed in 0..4u64 {
+                let mut cases: Vec<Vec<[u32; 2]>> = ["pmj02", "pmj02bn"]
+                    .iter()
+                    .map(|name| pmj::by_name(name, m, seed).unwrap().chunks_exact(2).map(|c| [c[0], c[1]]).collect())
+                    .collect();
+                let s = start(m, seed);
+                let c = (seed as usize * 0x9E37) % (1 << m);
+                cases.push((0..1usize << m).map(|i| s[i ^ c]).collect());
+                for p in cases {
+                    assert!(check_sequence(&p).is_ok());
+                    let q = sobol_labels(&p);
+                    assert!((1..=m).all(|k| prefix_sets(&p, k) == prefix_sets(&q, k)));
+                    let e = extend(&p, m + 2, seed).unwrap();
+                    assert_eq!(&e[..1 << m], &q[..]);
+                    assert!(is_sequence_slow(&e));
+                }
+            }
+        }
     }
 
     #[test]
