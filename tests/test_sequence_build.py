@@ -328,3 +328,14 @@ def test_the_rectangle_test_can_say_no():
         partners([[0, 0]] * 8, 3)
     with pytest.raises(ValueError, match="level must be"):
         partners(pts, 4)
+
+
+@pytest.mark.skipif(not SHIPPED, reason="no shipped sets")
+def test_shipped_sets_are_owen_scrambles_of_sobol_in_its_labelling():
+    """extend accepts only what, relabelled as Sobol' labels its points, is an Owen scramble of Sobol'."""
+    for path in [p for p in SHIPPED if p.name.startswith("m16")]:
+        p = np.load(path)
+        e = _core.extend_sequence(p, 17, 5)
+        assert e.shape == (1 << 17, 2) and is_sequence_slow(e[:1 << 12])
+        for k in (4, 10, 16):
+            assert sorted(map(tuple, e[:1 << k].tolist())) == sorted(map(tuple, p[:1 << k].tolist()))
