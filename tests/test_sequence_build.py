@@ -227,7 +227,7 @@ def test_a_shorter_start_is_extended_and_kept_as_the_prefix(tmp_path):
     assert is_sequence_slow(e)
     for k in range(1, 6):
         assert sorted(map(tuple, e[:1 << k].tolist())) == sorted(map(tuple, swapped[:1 << k].tolist()))
-    with pytest.raises(ValueError, match="not a"):
+    with pytest.raises(ValueError, match=r"not a \(0,2\)-sequence"):
         _core.extend_sequence(short["points"][[0, 2, 1] + list(range(3, 32))], 8)  # no longer a sequence
 
 
@@ -238,7 +238,7 @@ SHIPPED = sorted(DATA.glob("m*-set*.npy"))
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_shipped_sets_are_sequences_with_the_recorded_prefix_d2(path):
     p = np.load(path)
-    m = int(path.name[1:3])
+    m = int(path.name[1:path.name.index("-")])
     assert p.dtype == np.uint32 and p.shape == (1 << m, 2)
     assert is_sequence_slow(p)
     s = [int(v) for v in _core.sequence_prefix_quality(p)]
@@ -292,26 +292,38 @@ def partners_slow(p: np.ndarray, L: int):
                  for c in (0, 1))
 
 
+W_L = [1, 1, 7, 1, 19, 21, 127, 1, 259, 261, 1807]  # L = 2..12, as the README gives them
+
+
 @pytest.mark.parametrize("name", ["pmj02", "pmj02bn", "sobol", "sobol-owen"])
 def test_new_points_complete_rectangles_of_earlier_pairs(name):
     """Every level of every (0,2)-sequence we have adds the missing corners of axis-parallel rectangles
     spanned by pairs of earlier points: checked on the baselines, whose constructions (pmj02's strata
-    choices, pmj02bn's best candidates) know nothing of Sobol's pairs, and on a shipped set."""
+    choices, pmj02bn's best candidates) know nothing of Sobol's pairs. In Sobol's labelling (the order
+    `extend` relabels to) the pair of label j is j ^ w_L."""
     from tmsnets.sequence import baseline
     from tmsnets.sequence.analysis import is_rectangle_completion, partners
     for seed in range(2):
-        p = baseline(name, 9, seed)
-        for L in range(2, 10):
+        p = baseline(name, 12, seed)
+        q = _core.extend_sequence(p, 12)  # the same sequence in Sobol's labelling
+        for L in range(2, 13):
             px, qy = partners(p, L)
             if L <= 6:
                 sx, sy = partners_slow(p, L)
                 assert np.array_equal(px, sx) and np.array_equal(qy, sy)
             assert is_rectangle_completion(p, L)
-    if SHIPPED:
-        p = np.load(SHIPPED[0])
-        assert all(is_rectangle_completion(p, L) for L in range(2, 17))
-    swapped = baseline(name, 6, 0)[[*range(32), 33, 32, *range(34, 64)]]  # two new points exchanged: still
-    assert is_rectangle_completion(swapped, 6)
+            px, qy = partners(q, L)
+            by_x = np.empty_like(px)
+            by_x[px] = np.arange(len(px))
+            assert np.array_equal(qy[by_x], np.arange(len(px)) ^ W_L[L - 2])
+
+
+@pytest.mark.skipif(not SHIPPED, reason="no shipped sets")
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
+def test_shipped_sets_complete_rectangles(path):
+    from tmsnets.sequence.analysis import is_rectangle_completion
+    p = np.load(path)
+    assert all(is_rectangle_completion(p, L) for L in range(2, len(p).bit_length()))
 
 
 def test_the_rectangle_test_can_say_no():
@@ -326,16 +338,54 @@ def test_the_rectangle_test_can_say_no():
     assert is_rectangle_completion(pts, 3)
     with pytest.raises(ValueError, match="not both"):
         partners([[0, 0]] * 8, 3)
-    with pytest.raises(ValueError, match="level must be"):
+    with pytest.raises(ValueError, match="level must be in 2..3"):
         partners(pts, 4)
+    with pytest.raises(ValueError, match="an integer"):
+        partners(pts, 2.5)
+    with pytest.raises(ValueError, match="at least 4 points"):
+        partners(pts[:2], 2)
+    with pytest.raises(ValueError, match="level must be in 2..2"):
+        partners([[v >> 31 for v in q] for q in pts], 3, bits=1)
 
 
 @pytest.mark.skipif(not SHIPPED, reason="no shipped sets")
 def test_shipped_sets_are_owen_scrambles_of_sobol_in_its_labelling():
     """extend accepts only what, relabelled as Sobol' labels its points, is an Owen scramble of Sobol'."""
-    for path in [p for p in SHIPPED if p.name.startswith("m16")]:
+    for path in SHIPPED:
         p = np.load(path)
-        e = _core.extend_sequence(p, 17, 5)
-        assert e.shape == (1 << 17, 2) and is_sequence_slow(e[:1 << 12])
-        for k in (4, 10, 16):
+        m = len(p).bit_length() - 1
+        e = _core.extend_sequence(p, m, 5)  # relabelled only: refused unless an Owen scramble of Sobol'
+        assert e.shape == p.shape and is_sequence_slow(e[:1 << 12])
+        for k in (4, 10, m):
             assert sorted(map(tuple, e[:1 << k].tolist())) == sorted(map(tuple, p[:1 << k].tolist()))
+
+
+SHORT = sorted(DATA.glob("short-m*.npy"))
+
+
+@pytest.mark.skipif(not SHORT, reason="no short sequences shipped")
+@pytest.mark.parametrize("path", SHORT, ids=lambda p: p.name)
+def test_short_sequences_are_sequences_with_the_recorded_prefix_d2(path):
+    p = np.load(path)
+    m = int(path.name[len("short-m"):-len(".npy")])
+    assert p.dtype == np.uint32 and p.shape == (1 << m, 2) and is_sequence_slow(p)
+    s = [prefix_d2_brute(p, k) << k for k in range(1, m + 1)]
+    recorded = json.loads((DATA / "short.json").read_text())[path.name]
+    assert [int(v) for v in recorded["s"]] == s
+    assert recorded["r"] == [round(v, 4) for v in r_values(s)]
+    now, best = best_xor_chain(p)
+    assert sorted(now) == best  # in its best prefix order too
+    if m == 6:  # the data README's claim: 64 points with every r_k >= 0.5
+        assert min(r_values(s)) >= 0.5
+
+
+@pytest.mark.skipif(not SHORT, reason="no short sequences shipped")
+def test_best_short_from_the_command_line(tmp_path):
+    from tmsnets.cli import main
+    from tmsnets.sequence import short
+    m = int(SHORT[0].name[len("short-m"):-len(".npy")])
+    out = tmp_path / "s.json"
+    assert main(["sequence", "best", "--m", str(m), "--short", "--format", "json", "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["points"] == short(m).tolist()
+    assert main(["sequence", "best", "--m", "3", "--short"]) != 0
+    assert main(["sequence", "best", "--m", str(m), "--short", "--set", "1"]) != 0

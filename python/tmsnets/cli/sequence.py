@@ -10,7 +10,7 @@ import click
 
 from tmsnets.io import points as pointsio
 from tmsnets import catalog
-from tmsnets.sequence import BITS, EXPORT_FORMATS, analyze_sequence, best, export, read_sequence
+from tmsnets.sequence import BITS, EXPORT_FORMATS, analyze_sequence, best, export, read_sequence, short
 from tmsnets.sequence.order import order_net
 
 from .sequence_build import build as build_command
@@ -58,10 +58,14 @@ sequence_group.add_command(build_command)
 @click.option("--format", "fmt", type=click.Choice(POINT_FORMATS), default="txt", show_default=True,
               help="json is always {m, bits, set, points} with integer coordinates")
 @click.option("--integer", is_flag=True, help="32-bit integer coordinates instead of floats (value · 2^-32)")
+@click.option("--short", "short_", is_flag=True,
+              help="the best sequence of exactly 2^m points found (m = 4..8) instead of a prefix of a long set")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="file (default stdout)")
-def best_cmd(m, set_, fmt, integer, output):
-    """The first 2^m points of a shipped sequence."""
-    pts = best(m, set_)
+def best_cmd(m, set_, fmt, integer, short_, output):
+    """The first 2^m points of a shipped sequence (or, with --short, the best 2^m-point sequence found)."""
+    if short_ and set_:
+        raise click.UsageError("--short has one sequence per m: no --set")
+    pts = short(m) if short_ else best(m, set_)
     if fmt == "json":
         text = json.dumps({"m": m, "bits": BITS, "set": set_, "points": pts.tolist()}) + "\n"
         if output:

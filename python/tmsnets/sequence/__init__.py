@@ -3,13 +3,13 @@ from __future__ import annotations
 
 from .analysis import BITS, MAX_M, PrefixStats, SequenceAnalysis, WorstPrefix, analyze_sequence, as_sequence, read_sequence
 from .baselines import BASELINES, baseline
-from .sets import DATA_DIR, available_sets, best, load_set
+from .sets import DATA_DIR, available_sets, best, load_set, short
 from .exports import EXPORT_FORMATS, export
 from .engine import TMSSequenceEngine
 from .build import build, r_values
 
 __all__ = [
     "BITS", "MAX_M", "PrefixStats", "SequenceAnalysis", "WorstPrefix", "analyze_sequence", "as_sequence",
-    "read_sequence", "BASELINES", "baseline", "DATA_DIR", "available_sets", "best", "load_set",
+    "read_sequence", "BASELINES", "baseline", "DATA_DIR", "available_sets", "best", "load_set", "short",
     "EXPORT_FORMATS", "export", "TMSSequenceEngine", "build", "r_values",
 ]

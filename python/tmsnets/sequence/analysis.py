@@ -164,11 +164,17 @@ def partners(points, level: int, bits: int = BITS) -> tuple[np.ndarray, np.ndarr
 
     Both halves of the first 2^L points are (0,L-1,2)-nets, so each such strip holds exactly one earlier
     point and one new one, in opposite halves of the strip: a new point lies within 2^-(L-1) of its
-    x-partner's x and of its y-partner's y. ValueError if the points are not a sequence this deep."""
+    x-partner's x and of its y-partner's y. ValueError if the points are fewer than 2^L, or if a strip
+    holds two points of one half (this checks only the strips, not that the points are a sequence)."""
     a = as_sequence(points, bits)
+    top = a.shape[0].bit_length() - 1
+    if isinstance(level, bool) or not isinstance(level, (int, np.integer)):
+        raise ValueError(f"level must be an integer, got {level!r}")
     L = int(level)
-    if not 2 <= L <= a.shape[0].bit_length() - 1:
-        raise ValueError(f"level must be in 2..{a.shape[0].bit_length() - 1}, got {level}")
+    if top < 2:
+        raise ValueError(f"partners need at least 4 points, got {a.shape[0]}")
+    if not 2 <= L <= min(top, int(bits) + 1):
+        raise ValueError(f"level must be in 2..{min(top, int(bits) + 1)}, got {level}")
     h, shift = 1 << (L - 1), bits - (L - 1)
     out = []
     for c in (0, 1):

@@ -22,14 +22,17 @@ from .order import order_net
 
 DATA = Path(__file__).resolve().parent / "data"
 BEGIN, END = "<!-- r_k table: written by python -m tmsnets.sequence.datatable -->", "<!-- end of table -->"
+SHORT_BEGIN, SHORT_END = "<!-- short table: written by python -m tmsnets.sequence.datatable -->", "<!-- end of short table -->"
+
+
+def entry(points) -> dict:
+    """s and r of a set, recounted and remeasured."""
+    s = check(points)
+    return {"s": [str(v) for v in s], "r": [round(v, 4) for v in r_values(s)]}
 
 
 def measure(paths) -> dict:
-    out = {}
-    for p in paths:
-        s = check(np.load(p))
-        out[p.name] = {"s": [str(v) for v in s], "r": [round(v, 4) for v in r_values(s)]}
-    return out
+    return {p.name: entry(np.load(p)) for p in paths}
 
 
 def table(sets: dict) -> str:
@@ -51,6 +54,25 @@ def table(sets: dict) -> str:
     return "\n\n".join(out)
 
 
+def short_table(shorts: dict) -> str:
+    """One row per short sequence: r_k for k = 1..M and the smallest."""
+    ms = sorted(shorts, key=lambda n: int(n[len("short-m"):-len(".npy")]))
+    width = max((len(shorts[n]["r"]) for n in ms), default=0)
+    lines = ["| file | " + " | ".join(f"r_{k}" for k in range(1, width + 1)) + " | smallest |",
+             "|" + "---|" * (width + 2)]
+    for n in ms:
+        r = shorts[n]["r"]
+        lines.append(f"| {n} | " + " | ".join(f"{v:.3f}" for v in r) + " | " * (width - len(r)) + f" | {min(r):.3f} |")
+    return "\n".join(lines)
+
+
+def _replace(text: str, begin: str, end: str, body: str) -> str:
+    block = f"{begin}\n{body}\n{end}"
+    if begin not in text:
+        return text + "\n" + block + "\n"
+    return re.sub(re.escape(begin) + ".*?" + re.escape(end), lambda _: block, text, flags=re.S)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--run", action="append", default=[], help="a sequence build --json output")
@@ -58,15 +80,17 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     paths = sorted(DATA.glob("m*-set*.npy"))
     sets = measure(paths)
+    old = json.loads((DATA / "sets.json").read_text()) if (DATA / "sets.json").exists() else {}
+    # a file that --reorder rewrote still matches its run through the annealed chain kept in sets.json
+    old_entries = {n: v for n, v in old.items() if n in sets and v["s"] == sets[n]["s"]}
     for run in a.run:
         r = json.loads(Path(run).read_text())
         for res in r["results"]:
             name = Path(res["file"]).name
             if name in sets:
-                if res["s"] != sets[name]["s"]:
+                if res["s"] not in (sets[name]["s"], old_entries.get(name, {}).get("annealed_s")):
                     raise SystemExit(f"{name}: the file differs from the run {run}")
                 sets[name].update(moves=res["moves"], seed=r["seed"], seconds=r["seconds"], set=res["set"])
-    old = json.loads((DATA / "sets.json").read_text()) if (DATA / "sets.json").exists() else {}
     for n, v in sets.items():  # keep the run data of files not rebuilt now
         for key in ("moves", "seed", "seconds", "set", "annealed_s"):
             if key not in v and key in old.get(n, {}) and old[n]["s"] == v["s"]:
@@ -77,16 +101,18 @@ def main(argv=None) -> int:
             o = order_net(np.load(p))
             if sorted(o.s) > sorted(int(x) for x in v["s"]):
                 np.save(p, o.points)
-                s = check(np.load(p))  # recounted and remeasured as written
                 v.setdefault("annealed_s", v["s"])
-                v.update(s=[str(x) for x in s], r=[round(x, 4) for x in r_values(s)])
+                v.update(entry(np.load(p)))  # recounted and remeasured as written
     (DATA / "sets.json").write_text(json.dumps(sets, indent=1) + "\n")
+    shorts = measure(sorted(DATA.glob("short-m*.npy")))  # the best short sequences: their own table
+    (DATA / "short.json").write_text(json.dumps(shorts, indent=1) + "\n")
     readme = DATA / "README.md"
-    text = readme.read_text() if readme.exists() else f"{BEGIN}\n{END}\n"
-    block = f"{BEGIN}\n{table(sets)}\n{END}"
-    text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: block, text, flags=re.S)
+    text = readme.read_text() if readme.exists() else ""
+    text = _replace(text, BEGIN, END, table(sets))
+    text = _replace(text, SHORT_BEGIN, SHORT_END, short_table(shorts))
     readme.write_text(text)
     print(table(sets))
+    print(short_table(shorts))
     return 0
 
 

@@ -1,5 +1,5 @@
-"""The shipped sequences (data/m16-set{0..4}.npy, maybe m20-set0.npy; written by `tmsnets sequence
-build`): loading, checking and taking prefixes."""
+"""The shipped sequences (data/m16-set{0..4}.npy, m20-set0.npy, and the best short ones found,
+data/short-m{4..8}.npy; written by `tmsnets sequence build`): loading, checking and taking prefixes."""
 from __future__ import annotations
 
 import os
@@ -41,6 +41,25 @@ def load_set(path) -> np.ndarray:
         return as_sequence(a)
     except ValueError as e:
         raise ValueError(f"{path}: {e}") from None
+
+
+_SHORT = re.compile(r"^short-m(\d+)\.npy$")
+
+
+def short(m: int, data_dir: Path | None = None) -> np.ndarray:
+    """The best sequence of exactly 2^m points found (data/short-m{m}.npy; m = 4..8), for a sample count
+    that never grows past 2^m: a prefix of a longer set is a worse sequence of 2^m points, since it also
+    serves every longer prefix. ValueError if none is shipped for this m."""
+    m = int(m)
+    d = Path(data_dir) if data_dir else sets_dir()
+    have = {int(mt.group(1)): p for p in (d.glob("short-m*.npy") if d.is_dir() else []) if (mt := _SHORT.match(p.name))}
+    if m not in have:
+        raise ValueError(f"no short sequence of 2^{m} points is shipped (shipped: "
+                         f"{', '.join(f'm = {k}' for k in sorted(have)) or 'none'})")
+    a = load_set(have[m])
+    if len(a) != 2**m:
+        raise ValueError(f"{have[m]}: holds {len(a)} points, not 2^{m}")
+    return a
 
 
 def best(m: int, set: int = 0, data_dir: Path | None = None) -> np.ndarray:  # noqa: A002 (the brief's name)

@@ -141,8 +141,9 @@ pub fn owen_leading(points: &mut [[u32; 2]], seed: u64, depth: u32) {
 /// inside the second half of each prefix changes. The input must be a (0,2)-sequence (checked by the
 /// callers): then both halves of every prefix are nets, so each x-strip of width 2^-(L−1) holds one
 /// point of each half.
-pub fn sobol_labels(points: &[[u32; 2]]) -> Vec<[u32; 2]> {
+fn sobol_labels(points: &[[u32; 2]]) -> Vec<[u32; 2]> {
     let n = points.len();
+    assert!(n.is_power_of_two(), "a checked sequence of 2^k points");
     let mut out: Vec<[u32; 2]> = points[..n.min(2)].to_vec();
     let mut label = vec![0u32; (n / 2).max(1)];
     for l in 2..=n.trailing_zeros() {
@@ -1065,9 +1066,23 @@ mod tests {
         assert!(extend(&start(5, 1), 4, 0).is_err());
     }
 
-    /// Sequences made without flips (pmj02's strata, pmj02bn's best candidates, and Sobol' scrambled
-    /// then reordered by a random index XOR) are, in Sobol's labelling, Owen scrambles of Sobol': they
-    /// extend, and the relabelling keeps every prefix's points.
+    /// Whether the old `extend` (no relabelling) refuses p: it is not a flip image in its own order.
+    fn extend_in_sobol_order_fails(p: &[[u32; 2]]) -> bool {
+        let orig = sobol02(p.len().trailing_zeros());
+        (0..2).any(|c| {
+            let mut known = std::collections::HashMap::new();
+            orig.iter().zip(p).any(|(o, q)| {
+                (0..32u32).any(|d| {
+                    let flip = ((o[c] ^ q[c]) >> (31 - d)) & 1;
+                    *known.entry((d, leading(o[c], d))).or_insert(flip) != flip
+                })
+            })
+        })
+    }
+
+    /// Sequences made without flips (pmj02's strata, pmj02bn's best candidates) and scrambled Sobol'
+    /// with the halves of random aligned blocks swapped (not a flip image in that order) are, in Sobol's
+    /// labelling, Owen scrambles of Sobol': they extend, and the relabelling keeps every prefix's points.
     #[test]
     fn sequences_of_every_construction_relabel_and_extend() {
         use crate::construct::pmj;
@@ -1082,9 +1097,18 @@ mod tests {
                     .iter()
                     .map(|name| pmj::by_name(name, m, seed).unwrap().chunks_exact(2).map(|c| [c[0], c[1]]).collect())
                     .collect();
-                let s = start(m, seed);
-                let c = (seed as usize * 0x9E37) % (1 << m);
-                cases.push((0..1usize << m).map(|i| s[i ^ c]).collect());
+                let mut s = start(m, seed);
+                let mut rng = crate::bits::Rng::new(seed + 11);
+                for k in 1..=m {
+                    for b in 0..1usize << (m - k) {
+                        if rng.below(2) == 1 {
+                            let (lo, hi) = s[b << k..(b + 1) << k].split_at_mut(1 << (k - 1));
+                            lo.swap_with_slice(hi);
+                        }
+                    }
+                }
+                assert!(m < 5 || extend_in_sobol_order_fails(&s), "the reordered copy needs the relabelling");
+                cases.push(s);
                 for p in cases {
                     assert!(check_sequence(&p).is_ok());
                     let q = sobol_labels(&p);
