@@ -4,6 +4,7 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArray
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use tmsnets::construct::pmj;
+use tmsnets::search::sequence_sat::{Reading, SequenceCnf};
 use tmsnets::sequence;
 
 fn err(e: tmsnets::Error) -> PyErr {
@@ -61,7 +62,65 @@ fn sequence_pairings(py: Python<'_>, level: u32, limit: usize, scan: bool) -> Py
     py.detach(|| tmsnets::search::sequence_bound::pairings(level, limit, scan)).map_err(err)
 }
 
+/// The clauses of "every prefix k = 1..m reaches r" over the flips of an Owen scramble of Sobol'
+/// (search/sequence_sat.rs). `construct`: read cells by their nearest points (a model is a real
+/// sequence); otherwise by their farthest (no model proves that no sequence reaches r).
+#[pyclass(name = "SequenceCnf", module = "tmsnets._core")]
+pub struct PySequenceCnf {
+    inner: SequenceCnf,
+}
+
+#[pymethods]
+impl PySequenceCnf {
+    #[new]
+    #[pyo3(signature = (m, target, cells, construct=false))]
+    fn new(py: Python<'_>, m: u32, target: &str, cells: u32, construct: bool) -> PyResult<Self> {
+        let reading = if construct { Reading::Nearest } else { Reading::Farthest };
+        let inner = py.detach(|| SequenceCnf::new(m, target, cells, reading)).map_err(err)?;
+        Ok(PySequenceCnf { inner })
+    }
+
+    #[getter]
+    fn nvars(&self) -> i32 {
+        self.inner.nvars
+    }
+
+    /// Number of flip variables (1..=nflips; the rest are auxiliary).
+    #[getter]
+    fn nflips(&self) -> usize {
+        self.inner.nodes().len()
+    }
+
+    /// Every clause, each ending with 0 (DIMACS order), as int32.
+    fn clauses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i32>> {
+        PyArray1::from_slice(py, &self.inner.clauses)
+    }
+
+    /// The points of a model (signed literals) at their cell centres: uint32 (2^m, 2), label order.
+    fn realize<'py>(&self, py: Python<'py>, model: Vec<i32>) -> PyResult<Bound<'py, PyArray2<u32>>> {
+        let pts = self.inner.realize(&model).map_err(err)?;
+        let n = pts.len();
+        PyArray1::from_vec(py, pts.into_iter().flatten().collect()).reshape([n, 2])
+    }
+
+    /// The flip literals of an Owen scramble of Sobol' given as uint32 points in Sobol's labelling.
+    fn literals_of(&self, points: PyReadonlyArray2<u32>) -> PyResult<Vec<i32>> {
+        let a = points.as_array();
+        if a.ncols() != 2 {
+            return Err(PyValueError::new_err(format!("a sequence has 2-D points, got {} columns", a.ncols())));
+        }
+        let pts: Vec<[u32; 2]> = a.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+        self.inner.literals_of(&pts).map_err(err)
+    }
+
+    /// Whether the clauses hold for these flip literals (exact, by propagation).
+    fn admits(&self, py: Python<'_>, flips: Vec<i32>) -> bool {
+        py.detach(|| self.inner.admits(&flips))
+    }
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySequenceCnf>()?;
     m.add_function(wrap_pyfunction!(sequence_pairings, m)?)?;
     m.add_function(wrap_pyfunction!(sequence_analyze, m)?)?;
     m.add_function(wrap_pyfunction!(sequence_baseline, m)?)?;

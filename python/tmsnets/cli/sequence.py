@@ -1,5 +1,5 @@
 """Command line of the progressive (0,2)-sequences: `tmsnets analyze --sequence FILE` and the
-`tmsnets sequence` group (best, export, order, build)."""
+`tmsnets sequence` group (best, export, order, build, bound, sat, space)."""
 from __future__ import annotations
 
 import json
@@ -175,6 +175,69 @@ def bound_cmd(m, target, cells, depth, batch, threads, checkpoint, resume, dask,
         leaf = result["leaf"]
         summary = (f"not proved at cells 2^-{cells}: a configuration passes the relaxation; at its cell centres "
                    f"its smallest r_k is {leaf['min_r']} ({st['nodes']} nodes, {st['seconds']} s)")
+    emit_result(result, output, as_json, write=False, summary=summary)
+
+
+@sequence_group.command("sat")
+@click.option("--m", type=int, required=True, help="sequences of 2^m points (2..10)")
+@click.option("--r", "target", required=True, help="the r_k every prefix k = 1..m must reach (decimal, e.g. 0.5)")
+@click.option("--cells", type=int, default=None,
+              help="depth of the cells (side 2^-cells; m..14, default m + 3); deeper is tighter and bigger")
+@click.option("--construct", is_flag=True,
+              help="look for a sequence (cells read by their nearest points) instead of a proof (their farthest)")
+@click.option("--seconds", type=float, default=None, help="stop the solver after this long (the answer is then unknown)")
+@click.option("--cnf", "cnf_path", type=click.Path(dir_okay=False), default=None,
+              help="also write the clauses here (DIMACS), for any other solver")
+@click.option("--proof", "proof_path", type=click.Path(dir_okay=False), default=None,
+              help="write the solver's DRAT proof here when it finds none (check it with drat-trim against --cnf)")
+@click.option("--no-progress", is_flag=True, help="no progress lines on stderr")
+@click.option("--json", "as_json", is_flag=True, help="print the result as one JSON object")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+              help="write the result here (JSON; with a sequence found, its points as integers)")
+def sat_cmd(m, target, cells, construct, seconds, cnf_path, proof_path, no_progress, as_json, output):
+    """Decide by SAT whether a (0,2)-sequence of 2^m points can have r_k >= R for every k = 1..m.
+
+    The variables are the flips of an Owen scramble of Sobol' (every (0,2)-sequence is one, in
+    Sobol's labelling: `tmsnets sequence space`); the clauses forbid every pair of points that is
+    too close for the smallest prefix holding both, reading each point's cell of side 2^-cells.
+    Without --construct, cells are read by their farthest points, so "unsatisfiable" proves that no
+    sequence of 2^m points or more reaches R. With --construct, by their nearest points, so a model
+    is a real sequence that reaches R (re-measured exactly). CaDiCaL is deterministic: the same
+    input gives the same answer; a solve cannot be resumed, --seconds bounds it."""
+    from tmsnets.search import sat
+
+    from .common import command_line, emit_result
+
+    if not 2 <= m <= 10:
+        raise click.UsageError(f"--m must be in 2..10, got {m}")
+    if seconds is not None and not seconds > 0:
+        raise click.UsageError(f"--seconds must be positive, got {seconds}")
+    if proof_path and construct:
+        raise click.UsageError("--proof is for proofs: not with --construct")
+    cells = m + 3 if cells is None else cells
+    try:
+        res = sat.solve_sequence(m, str(target), cells, construct=construct, seconds=seconds,
+                                 progress=not no_progress, cnf_path=cnf_path, proof_path=proof_path)
+    except sat.Interrupted as e:
+        click.echo(f"tmsnets: {e}", err=True)
+        sys.exit(130)
+    except ValueError as e:
+        raise click.UsageError(str(e)) from None
+    result = {**res.to_dict(), "command": command_line()}
+    if output:
+        Path(output).write_text(json.dumps(result) + "\n")
+    what = "a sequence (nearest points of the cells)" if construct else "the farthest points of the cells"
+    if res.proved:
+        summary = (f"proved: no (0,2)-sequence of 2^{m} points has r_k >= {target} for every k = 1..{m} "
+                   f"(cells 2^-{cells}, {res.nclauses} clauses, {res.seconds:.1f} s)")
+    elif res.status == "unsat":
+        summary = (f"no sequence found at cells 2^-{cells}: the nearest points of the cells never all reach "
+                   f"{target} (not a proof; deeper cells may find one) ({res.seconds:.1f} s)")
+    elif res.status == "unknown":
+        summary = f"unknown: the solver stopped after {res.seconds:.1f} s"
+    else:
+        summary = (f"{'found' if res.reaches else 'not proved:'} {what} satisfies every pair; at the cell centres "
+                   f"its smallest r_k is {min(res.r):.4f} ({res.seconds:.1f} s)")
     emit_result(result, output, as_json, write=False, summary=summary)
 
 

@@ -14,6 +14,7 @@ pub mod matrix3;
 pub mod permutation;
 pub mod sequence;
 pub mod sequence_bound;
+pub mod sequence_sat;
 pub mod shift;
 mod sharded;
 

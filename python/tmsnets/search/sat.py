@@ -1,0 +1,148 @@
+"""Progressive (0,2)-sequences by satisfiability: the clauses of `search/sequence_sat.rs` (one
+variable per flip of an Owen scramble of Sobol', which every (0,2)-sequence is in Sobol's
+labelling) solved by CaDiCaL through PySAT.
+
+- A proof (cells read by their farthest points): "unsatisfiable" means no (0,2)-sequence of 2^m
+  points, and so none longer, has r_k >= r for every k = 1..m.
+- A construction (`construct`, cells read by their nearest points): a model is a real sequence;
+  its points are placed at their cell centres and every r_k is recomputed exactly here.
+
+CaDiCaL is deterministic, so the same input gives the same answer on any machine. A solve has no
+checkpoint to resume from (its learned clauses are not saved); `seconds` bounds it instead, and
+Ctrl-C stops it cleanly.
+"""
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from tmsnets import _core
+
+SOLVER = "cadical195"
+
+
+class Interrupted(Exception):
+    """Ctrl-C during a solve: the solver was stopped and nothing is known."""
+
+
+@dataclass
+class SatResult:
+    m: int
+    target: str
+    cells: int
+    construct: bool
+    status: str  # "sat", "unsat" or "unknown" (the time ran out)
+    seconds: float
+    nvars: int
+    nclauses: int
+    points: np.ndarray | None = None  # the model at its cell centres (uint32, Sobol's labelling)
+    r: list[float] = field(default_factory=list)  # r_k, k = 1..m, of those points
+    reaches: bool | None = None  # every r_k >= target, decided exactly
+
+    @property
+    def proved(self) -> bool:
+        """A proof that no sequence reaches the target (only the farthest reading proves)."""
+        return self.status == "unsat" and not self.construct
+
+    def to_dict(self) -> dict:
+        d = {"m": self.m, "target": self.target, "cells": self.cells, "construct": self.construct,
+             "status": self.status, "proved": self.proved, "seconds": round(self.seconds, 3),
+             "nvars": self.nvars, "nclauses": self.nclauses, "solver": SOLVER}
+        if self.points is not None:
+            d.update({"r": [round(v, 6) for v in self.r], "min_r": round(min(self.r), 6),
+                      "reaches": self.reaches, "points": self.points.tolist()})
+        return d
+
+
+def reaches(d2: int, n: int, target: str) -> bool:
+    """Whether r = d2 · n · √3/2 (d2 on the 2^32 grid) is at least the decimal target, exactly:
+    3 (d2 n)^2 >= (2 t 2^64)^2."""
+    t = Fraction(target)
+    return 3 * (d2 * n * t.denominator) ** 2 >= (2 * t.numerator * 2**64) ** 2
+
+
+def _load(solver, clauses: np.ndarray) -> int:
+    ends = np.flatnonzero(clauses == 0)
+    start = 0
+    for e in ends:
+        solver.add_clause(clauses[start:e].tolist())
+        start = e + 1
+    return len(ends)
+
+
+def write_dimacs(path, nvars: int, clauses: np.ndarray) -> None:
+    """The clauses in DIMACS form (for any other solver, or a proof checker)."""
+    ends = np.flatnonzero(clauses == 0)
+    with open(path, "w") as f:
+        f.write(f"p cnf {nvars} {len(ends)}\n")
+        start = 0
+        for e in ends:
+            f.write(" ".join(map(str, clauses[start:e + 1].tolist())) + "\n")
+            start = e + 1
+
+
+def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
+                   seconds: float | None = None, progress: bool = False,
+                   cnf_path=None, proof_path=None) -> SatResult:
+    """Build the clauses and solve them (see the module docstring). Bad m, target or cells raise
+    ValueError before any work; Ctrl-C raises Interrupted. `cnf_path` also writes the clauses
+    (DIMACS); `proof_path` writes CaDiCaL's DRAT proof of unsatisfiability, if it finds one."""
+    from pysat.solvers import Solver
+
+    from tmsnets.sequence import analyze_sequence
+
+    t0 = time.perf_counter()
+    cnf = _core.SequenceCnf(m, str(target), cells, construct)
+    clauses = cnf.clauses()
+    if cnf_path:
+        write_dimacs(cnf_path, cnf.nvars, clauses)
+    solver = Solver(name=SOLVER, with_proof=bool(proof_path))
+    try:
+        nclauses = _load(solver, clauses)
+        if progress:
+            print(f"sat: {cnf.nvars} variables, {nclauses} clauses ({time.perf_counter() - t0:.1f} s to build)",
+                  file=sys.stderr, flush=True)
+        answer: list = []
+        worker = threading.Thread(target=lambda: answer.append(solver.solve_limited(expect_interrupt=True)))
+        worker.start()
+        deadline = None if seconds is None else time.perf_counter() + seconds
+        last = time.perf_counter()
+        try:
+            while worker.is_alive():
+                worker.join(0.2)
+                now = time.perf_counter()
+                if deadline is not None and now >= deadline:
+                    solver.interrupt()
+                if progress and now - last >= 10:
+                    print(f"sat: solving, {now - t0:.0f} s", file=sys.stderr, flush=True)
+                    last = now
+        except KeyboardInterrupt:
+            solver.interrupt()
+            worker.join()
+            raise Interrupted("stopped: the solver was interrupted, nothing is known (a solve cannot be resumed)") from None
+        status = {True: "sat", False: "unsat", None: "unknown"}[answer[0]]
+        if proof_path and status == "unsat":
+            with open(proof_path, "w") as f:
+                f.writelines(line + "\n" for line in solver.get_proof())
+        result = SatResult(m, str(target), cells, construct, status, 0.0, cnf.nvars, nclauses)
+        if status == "sat":
+            model = solver.get_model()
+            pts = cnf.realize(model[: cnf.nflips])
+            a = analyze_sequence(pts)
+            if not a.is_sequence:  # cannot happen: every flip assignment is an Owen scramble
+                raise RuntimeError("the model is not a (0,2)-sequence")
+            result.points = pts
+            prefixes = [p for p in a.prefixes if p.k >= 1]
+            result.r = [p.r for p in prefixes]
+            result.reaches = all(reaches(p.d2, p.n, target) for p in prefixes)
+            if construct and not result.reaches:  # the nearest reading guarantees the target
+                raise RuntimeError("a model of the nearest reading misses the target: the encoding is wrong")
+    finally:
+        solver.delete()
+    result.seconds = time.perf_counter() - t0
+    return result
