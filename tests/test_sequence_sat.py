@@ -1,0 +1,168 @@
+"""tmsnets sequence sat: the SAT encoding decides what the branch and bound decides (two different
+algorithms over the same cells), real sequences satisfy it, its constructions are real sequences
+that reach their target, and bad input is refused."""
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from hypothesis import given, settings, strategies as st
+from pysat.solvers import Solver
+
+from tmsnets import _core
+from tmsnets.cli import cli
+from tmsnets.search import sat
+from tmsnets.sequence import analyze_sequence, r_values
+from test_sequence_build import is_sequence_slow
+
+
+def sat_cli(*args):
+    res = CliRunner().invoke(cli, ["sequence", "sat", "--no-progress", "--json", *args])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.output)
+
+
+def bound_cli(*args):
+    res = CliRunner().invoke(cli, ["sequence", "bound", "--no-progress", "--json", "--threads", "1", *args])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.output)
+
+
+def test_sat_and_branch_and_bound_agree():
+    # Both read every cell by its farthest points: unsatisfiable exactly when the tree has no leaf.
+    answers = []
+    for m, cells, r in [(3, 4, "0.85"), (3, 4, "0.9"), (3, 5, "0.6"), (3, 5, "0.85"), (3, 5, "0.9"),
+                        (4, 5, "0.75"), (4, 5, "0.8"), (4, 6, "0.8"), (5, 6, "0.7")]:
+        proved = bound_cli("--m", str(m), "--r", r, "--cells", str(cells))["proved"]
+        res = sat.solve_sequence(m, r, cells)
+        assert res.status in ("sat", "unsat")
+        assert res.proved == proved, (m, cells, r)
+        answers.append(proved)
+    assert answers.count(True) >= 4 and answers.count(False) >= 4
+
+
+def test_proofs_at_the_measured_targets():
+    assert sat.solve_sequence(4, "0.75", 7).proved
+    assert sat.solve_sequence(5, "0.7", 6).proved
+    assert sat.solve_sequence(6, "0.7", 6).proved
+    # The configuration the cells cannot refute is realized and measured.
+    res = sat.solve_sequence(4, "0.65", 6)
+    assert res.status == "sat" and res.points is not None and len(res.r) == 4
+
+
+@settings(max_examples=10, deadline=None)
+@given(m=st.integers(3, 5), seed=st.integers(0, 2**32))
+def test_real_sequences_satisfy_the_clauses(m, seed):
+    # An Owen scramble of Sobol' (Sobol's labelling) passes at any target up to its smallest r_k:
+    # its own flips, as assumptions, leave the clauses satisfiable.
+    pts = _core.sequence_baseline("sobol-owen", m, seed)
+    r = min(r_values(_core.sequence_prefix_quality(pts)))
+    target = f"{max(int(r * 1000) - 1, 1) / 1000:.3f}"
+    cnf = _core.SequenceCnf(m, target, m + 2)
+    lits = cnf.literals_of(_normalize(pts))
+    assert all(lits[v] < 0 for v in _symmetry_vars(cnf))
+    assert cnf.admits(lits)
+    with Solver(name=sat.SOLVER, bootstrap_with=_clauses(cnf)) as s:
+        assert s.solve(assumptions=lits)
+
+
+def _normalize(pts):
+    # The clauses fix the depth-0 and the depth-1 prefix-0 flip of each axis at 0; the digit
+    # complement and the translation by 1/2 (which keep every distance) take any sequence there.
+    # Label 0 has every unscrambled digit 0, so its digits are the flips of prefix 0.
+    pts = pts.copy()
+    for a in (0, 1):
+        if (int(pts[0, a]) >> 30) & 1:
+            pts[:, a] = np.uint32(0xFFFFFFFF) - pts[:, a]
+        if (int(pts[0, a]) >> 31) & 1:
+            pts[:, a] ^= np.uint32(1 << 31)
+    return pts
+
+
+def _clauses(cnf):
+    a = cnf.clauses()
+    ends = np.flatnonzero(a == 0)
+    return [a[s:e].tolist() for s, e in zip(np.r_[0, ends[:-1] + 1], ends)]
+
+
+def _symmetry_vars(cnf):
+    # Flip variables are numbered axis by axis, depth by depth: depth 0 and depth 1 prefix 0 come
+    # first on each axis.
+    per_axis = cnf.nflips // 2
+    return [0, 1, per_axis, per_axis + 1]
+
+
+def test_symmetry_flips_are_the_first_of_each_axis():
+    cnf = _core.SequenceCnf(3, "0.5", 4)
+    cl = _clauses(cnf)
+    units = sorted(-c[0] for c in cl if len(c) == 1 and -cnf.nflips <= c[0] < 0)
+    assert units == [v + 1 for v in _symmetry_vars(cnf)]
+
+
+@settings(max_examples=6, deadline=None)
+@given(m=st.integers(3, 4), r=st.sampled_from(["0.3", "0.4", "0.5"]))
+def test_constructions_are_sequences_that_reach_the_target(m, r):
+    res = sat.solve_sequence(m, r, m + 4, construct=True)
+    assert res.status == "sat"
+    assert is_sequence_slow(res.points)
+    a = analyze_sequence(res.points)
+    assert a.is_sequence
+    assert all(sat.reaches(p.d2, p.n, r) for p in a.prefixes if p.k >= 1)
+    assert res.reaches and min(res.r) >= float(r)
+
+
+def test_reaches_is_exact():
+    # Against r = d2 n √3/2 / 2^64 in 60-digit decimals, on a window around the boundary.
+    import decimal
+
+    decimal.getcontext().prec = 60
+    sqrt3 = decimal.Decimal(3).sqrt()
+    for n, target in [(16, "0.5"), (32, "0.691"), (256, "0.75"), (2**16, "0.123456")]:
+        t = decimal.Decimal(target)
+        mid = int(t * 2 / sqrt3 * 2**64 / n)
+        hits = []
+        for d2 in range(mid - 5, mid + 6):
+            r = decimal.Decimal(d2 * n) * sqrt3 / 2 / 2**64
+            assert sat.reaches(d2, n, target) == (r >= t), (n, target, d2)
+            hits.append(r >= t)
+        assert hits[0] is False and hits[-1] is True
+
+
+def test_cnf_and_proof_files(tmp_path):
+    cnf_path, proof_path, out = tmp_path / "a.cnf", tmp_path / "a.drat", tmp_path / "r.json"
+    res = CliRunner().invoke(cli, ["sequence", "sat", "--no-progress", "--m", "4", "--r", "0.8", "--cells", "5",
+                                   "--cnf", str(cnf_path), "--proof", str(proof_path), "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    assert res.output.startswith("proved: no (0,2)-sequence of 2^4 points")
+    lines = cnf_path.read_text().splitlines()
+    nv, nc = map(int, lines[0].split()[2:])
+    clauses = [list(map(int, ln.split()))[:-1] for ln in lines[1:]]
+    assert len(clauses) == nc and max(abs(x) for c in clauses for x in c) <= nv
+    with Solver(name=sat.SOLVER, bootstrap_with=clauses) as s:
+        assert s.solve() is False
+    assert proof_path.read_text().strip().endswith("0")
+    assert json.loads(out.read_text())["proved"] is True
+
+
+def test_construct_writes_a_sequence_file(tmp_path):
+    out = tmp_path / "s.json"
+    got = sat_cli("--m", "3", "--r", "0.5", "--cells", "8", "--construct", "-o", str(out))
+    assert got["status"] == "sat" and got["reaches"]
+    res = CliRunner().invoke(cli, ["analyze", "--sequence", str(out), "--json"])
+    assert res.exit_code == 0, res.output
+    a = json.loads(res.output)
+    assert a["is_sequence"]
+
+
+@pytest.mark.parametrize("args,msg", [
+    (["--m", "11", "--r", "0.5"], "--m must be in 2..10"),
+    (["--m", "4", "--r", "1.5"], "the target r must be in (0, 1]"),
+    (["--m", "4", "--r", "abc"], "decimal fraction"),
+    (["--m", "4", "--r", "0.5", "--cells", "3"], "the cell depth must be in"),
+    (["--m", "4", "--r", "0.5", "--seconds", "-1"], "--seconds must be positive"),
+    (["--m", "4", "--r", "0.5", "--construct", "--proof", "p.drat"], "--proof is for proofs"),
+])
+def test_bad_input(args, msg):
+    res = CliRunner().invoke(cli, ["sequence", "sat", "--no-progress", *args])
+    assert res.exit_code == 2
+    assert msg in res.output and "Traceback" not in res.output
