@@ -168,9 +168,9 @@ impl SequenceCnf {
         let digits = [(0..n).collect::<Vec<u32>>(), (0..n).map(|j| sobol_y_digits(j, m)).collect()];
         let mut node_var = HashMap::new();
         let mut nvars = 0;
-        for a in 0..2 {
+        for (a, dig) in digits.iter().enumerate() {
             for d in 0..cells {
-                let mut prefixes: Vec<u32> = digits[a].iter().map(|&u| u & ((1u32 << d) - 1)).collect();
+                let mut prefixes: Vec<u32> = dig.iter().map(|&u| u & ((1u32 << d) - 1)).collect();
                 prefixes.sort_unstable();
                 prefixes.dedup();
                 for p in prefixes {
