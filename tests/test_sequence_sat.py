@@ -23,7 +23,9 @@ def sat_cli(*args):
 
 
 def bound_cli(*args):
-    res = CliRunner().invoke(cli, ["sequence", "bound", "--no-progress", "--json", "--threads", "1", *args])
+    # in-process, so no --threads: the core's pool may already be started by an earlier test, and
+    # the bound's answer does not depend on the threads
+    res = CliRunner().invoke(cli, ["sequence", "bound", "--no-progress", "--json", *args])
     assert res.exit_code == 0, res.output
     return json.loads(res.output)
 
