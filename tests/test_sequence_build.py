@@ -170,6 +170,43 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args, msg):
     assert "Traceback" not in res.stderr
 
 
+@pytest.mark.parametrize("floor", ["0", "1", "1.5", "-0.2", "abc"])
+def test_a_floor_outside_0_1_is_refused(tmp_path, floor):
+    res = _cli("--m", 5, "--moves", 10, "--floor", floor, "-o", "x.npy", cwd=tmp_path)
+    assert res.returncode == 2 and res.stderr.startswith("tmsnets: error:") and "--floor" in res.stderr, res.stderr
+    assert "Traceback" not in res.stderr
+
+
+@given(st.integers(1, 999_999))
+@settings(max_examples=200, deadline=None)
+def test_floor_s_is_the_least_s_reaching_r(n):
+    from fractions import Fraction
+
+    from tmsnets.sequence.build import floor_s
+    r = f"0.{n:06d}"
+    want = Fraction(r)
+    s = floor_s(r)
+    # r = s · 2^-64 · √3/2 >= want  <=>  3 s^2 >= (2 want 2^64)^2, decided in exact rationals here
+    reach = lambda v: 3 * v * v * want.denominator**2 >= (2 * want.numerator * 2**64) ** 2  # noqa: E731
+    assert reach(s) and not reach(s - 1)
+
+
+def test_a_floor_keeps_the_full_set_while_the_prefixes_improve():
+    import tmsnets as tn
+    from tmsnets.sequence.build import floor_s
+    from tmsnets.sequence.order import order_net
+    # The paper's (0,6,2)-net in its best progressive order: r_6 = 0.704, its prefixes down to 0.271.
+    start = order_net(tn.construction("new", 6).points(), 6)
+    assert start.r[-1] > 0.70 > min(start.r)
+    runs = {f: build(6, moves=60_000, seed=5, progress=False, start=start.points, coarse=3, grow=8,  # the CLI defaults
+                     floor=None if f is None else floor_s(f))[0] for f in (None, "0.70")}
+    kept, free = runs["0.70"], runs[None]
+    assert is_sequence_slow(kept["points"])
+    assert prefix_d2_brute(kept["points"], 6) << 6 >= floor_s("0.70")  # the full set kept the floor, recomputed
+    assert min(kept["r"]) > min(start.r)  # while the prefixes improved
+    assert free["r"][-1] < 0.70 < kept["r"][-1]  # without the floor the annealer trades the full set down
+
+
 def test_checkpoint_of_another_run_is_refused(tmp_path):
     ck = tmp_path / "a.ck"
     assert _cli("--m", 5, "--moves", 100, "--seed", 1, "--checkpoint", ck, "-o", tmp_path / "a.npy").returncode == 0

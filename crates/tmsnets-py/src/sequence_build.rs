@@ -36,7 +36,7 @@ pub struct PySequenceOptimizer {
 #[pymethods]
 impl PySequenceOptimizer {
     /// Options (keywords, None for the default): t_hi, t_lo, cycle, focus, deep, coarse,
-    /// from_level, grow, aim.
+    /// from_level, grow, aim, floor (the smallest s_M the full set keeps, an int).
     #[new]
     /// `start`: a (0,2)-sequence of 2^m points (uint32 (2^m, 2)) every set starts from, instead of
     /// Sobol' scrambled per set; `start_scramble` leading digits of it Owen-scrambled per set.
@@ -59,6 +59,7 @@ impl PySequenceOptimizer {
             from: o.get("from_level", d.from)?,
             grow: o.get("grow", d.grow)?,
             aim: o.get("aim", d.aim)?,
+            floor: o.get("floor", d.floor)?,
         };
         o.done()?;
         let start = start.map(|a| from_array(&a)).transpose()?;

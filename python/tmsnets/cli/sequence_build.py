@@ -10,7 +10,7 @@ import numpy as np
 
 from tmsnets.sequence import build as run
 from tmsnets.sequence import read_sequence
-from tmsnets.sequence.build import Interrupted
+from tmsnets.sequence.build import Interrupted, floor_s
 
 from .common import set_threads
 
@@ -41,9 +41,12 @@ def _out_path(pattern: str, k: int, sets: int) -> Path:
                    "one of 2^k < 2^m points is extended by continuing its Owen scramble of Sobol' (every prefix keeps its points)")
 @click.option("--start-scramble", type=click.IntRange(0, 32), default=0, show_default=True,
               help="with --start: each set Owen-scrambles this many leading digits of it with its own seed (sets that differ at coarse scales)")
+@click.option("--floor", type=str, default=None,
+              help="keep the full set's r_m at least this (a decimal in (0,1), e.g. 0.8: the full set stays a good "
+                   "fixed-size net) while the prefixes are improved; best with --start at such a net; turns --grow off")
 @click.option("-o", "--output", required=True, help="FILE.npy (uint32 (2^m, 2)); with several sets '{set}' in FILE, or -set<k> is appended")
 @click.option("--json", "as_json", is_flag=True, help="print the result (per set: r_k, moves, files) as JSON")
-def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_hi, t_lo, coarse, grow, start, start_scramble, output, as_json):
+def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_hi, t_lo, coarse, grow, start, start_scramble, floor, output, as_json):
     """Anneal progressive (0,2)-sequences: every power-of-two prefix a (0,k,2)-net with large minimum distance."""
     if moves is not None and seconds is not None:
         raise click.UsageError("give --moves or --seconds, not both")
@@ -51,6 +54,10 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
         raise click.UsageError("--seed must be non-negative")
     if coarse < 0 or grow < 0 or (cycle is not None and cycle < 1):
         raise click.UsageError("--coarse and --grow must be non-negative, --cycle positive")
+    try:
+        floor_value = None if floor is None else floor_s(floor)
+    except (ValueError, ArithmeticError):
+        raise click.UsageError(f"--floor must be a decimal in (0, 1), got {floor!r}") from None
     set_threads(threads)
     if start is not None:
         start = read_sequence(start)
@@ -59,7 +66,7 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
     t0 = time.monotonic()
     try:
         res = run(m, sets=sets, seed=seed, moves=moves, seconds=seconds, checkpoint=checkpoint, resume=resume,
-                  cycle=cycle, t_hi=t_hi, t_lo=t_lo, coarse=coarse, grow=grow, start=start, start_scramble=start_scramble)
+                  cycle=cycle, t_hi=t_hi, t_lo=t_lo, coarse=coarse, grow=grow, start=start, start_scramble=start_scramble, floor=floor_value)
     except Interrupted as e:  # the checkpoint is written; say how to go on, then exit 130
         click.echo(f"tmsnets: {e}", err=True)
         raise

@@ -104,6 +104,7 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
     solver = Solver(name=SOLVER, with_proof=bool(proof_path))
     try:
         nclauses = _load(solver, clauses)
+        del clauses  # the solver holds its own copy: at cells 10 this frees gigabytes for the search
         if progress:
             print(f"sat: {cnf.nvars} variables, {nclauses} clauses ({time.perf_counter() - t0:.1f} s to build)",
                   file=sys.stderr, flush=True)

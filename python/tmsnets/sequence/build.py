@@ -14,6 +14,7 @@ import math
 import os
 import threading
 import time
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -23,14 +24,26 @@ from ..search import budget
 from ..search.driver import TerminateAsInterrupt
 from .analysis import BITS, as_sequence
 
-CHECKPOINT_VERSION = 1
-PARAM_NAMES = ("t_hi", "t_lo", "cycle", "focus", "deep", "coarse", "from_level", "grow", "aim")
+CHECKPOINT_VERSION = 2  # 2: the core's state holds the floor
+PARAM_NAMES = ("t_hi", "t_lo", "cycle", "focus", "deep", "coarse", "from_level", "grow", "aim", "floor")
 R_SCALE = math.sqrt(3) / 2 / 2.0**64
 
 
 def r_values(s_values) -> list[float]:
     """r_k = d2_k · 2^k · √3/2 on the unit torus, from the exact s_k = d2_k · 2^k on the 2^32 grid."""
     return [int(s) * R_SCALE for s in s_values]
+
+
+def floor_s(r) -> int:
+    """The smallest s = d2 · 2^M (d2 on the 2^32 grid) whose r = s · 2^-64 · √3/2 is at least the decimal r,
+    exactly: the least s with 3 s^2 ≥ (2 r 2^64)^2."""
+    t = Fraction(str(r))
+    if not 0 < t < 1:
+        raise ValueError(f"the floor on the full set's r must be in (0, 1), got {r}")
+    num = 4 * t.numerator**2 << 128
+    den = 3 * t.denominator**2
+    x = -(-num // den)  # s^2 >= num/den  <=>  s^2 >= ceil(num/den), s^2 being an integer
+    return math.isqrt(x - 1) + 1
 
 
 def check(points: np.ndarray) -> list[int]:

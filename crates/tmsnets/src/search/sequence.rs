@@ -56,6 +56,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// The largest M handled (2^M points).
 pub const MAX_M: u32 = 20;
 
+/// The version word of `Chain::save` (2: with the floor).
+const VERSION: u64 = 0x5345_514F_5054_0002;
+
 /// Weight scale W of one pair at the target's full depth.
 const W: f64 = 10_000.0;
 
@@ -77,11 +80,16 @@ pub struct Params {
     /// Aim the depth at the moved point: depths ⌊L/2⌋ − 1 .. L + deep − 3 for a point first in level L,
     /// those below M − 8 (which move more than 256 points) ever more rarely. Off: one depth law for all.
     pub aim: bool,
+    /// A floor on the full set: s_M is kept at least this (0: none). Level M's target is max(S, floor),
+    /// and a state is kept as best only if it meets the floor (then by the smallest s_k, ...): for a
+    /// sequence whose full set must stay a good fixed-size net while its prefixes are improved.
+    /// A floor turns the growth off.
+    pub floor: u128,
 }
 
 impl Default for Params {
     fn default() -> Self {
-        Params { schedule: Schedule { t_hi: 0.01, t_lo: 0.0003, cycle: 2_000_000, focus: 0.9 }, deep: 8, coarse: 6, from: 1, grow: 0, aim: false }
+        Params { schedule: Schedule { t_hi: 0.01, t_lo: 0.0003, cycle: 2_000_000, focus: 0.9 }, deep: 8, coarse: 6, from: 1, grow: 0, aim: false, floor: 0 }
     }
 }
 
@@ -416,7 +424,9 @@ impl Chain {
     /// The first move of the stage whose last level is k (see `Params::grow`).
     fn stage_start(&self, k: u32) -> u64 {
         let k0 = self.params.from.max(2).min(self.m);
-        if self.params.grow == 0 || k <= k0 {
+        // With a floor every level is in the energy from the start: a growth stage without level M
+        // would leave the full set unguarded, and it could not climb back to the floor.
+        if self.params.grow == 0 || self.params.floor > 0 || k <= k0 {
             return 0;
         }
         self.params.grow.saturating_mul((1u64 << k) - (1u64 << k0))
@@ -446,7 +456,8 @@ impl Chain {
     fn set_target(&mut self, s: u128) {
         self.target = s;
         for k in 1..=self.m {
-            let t = s.div_ceil(1u128 << k).min(u64::MAX as u128) as u64;
+            let sk = if k == self.m { s.max(self.params.floor) } else { s };
+            let t = sk.div_ceil(1u128 << k).min(u64::MAX as u128) as u64;
             self.tk[k as usize] = t;
             self.reach[k as usize] = isqrt(t.saturating_sub(1));
         }
@@ -644,11 +655,19 @@ impl Chain {
     fn record(&mut self) {
         let s = prefix_quality_upto(&self.pts, self.to);
         let f = self.params.from as usize - 1;
-        if self.to == self.m && leximin(&s[f..]) > leximin(&self.best_s[f..]) {
+        if self.to == self.m && self.better(&s) {
             self.best_s.clone_from(&s);
             self.best_pts.clone_from(&self.pts);
         }
         self.set_target(next_target(*s[f..self.to as usize].iter().min().unwrap()));
+    }
+
+    /// Whether a state with s vector `s` (every level) beats the best: it meets the floor (or the best
+    /// does not), then the larger leximin over the levels counted.
+    fn better(&self, s: &[u128]) -> bool {
+        let f = self.params.from as usize - 1;
+        let meets = |v: &[u128]| v[self.m as usize - 1] >= self.params.floor;
+        (meets(s), leximin(&s[f..])) > (meets(&self.best_s), leximin(&self.best_s[f..]))
     }
 
     /// Make up to `moves` moves, stopping early (between moves) when `stop` is set; returns the
@@ -668,8 +687,9 @@ impl Chain {
     /// The state as u64 words: everything the chain's future depends on.
     pub fn save(&self) -> Vec<u64> {
         let (p, t) = (&self.params, &self.params.schedule);
-        let mut w = vec![0x5345_514F_5054_0001, self.m as u64];
+        let mut w = vec![VERSION, self.m as u64];
         w.extend([t.t_hi.to_bits(), t.t_lo.to_bits(), t.cycle, t.focus.to_bits(), p.deep as u64, p.coarse as u64, p.from as u64, p.grow, p.aim as u64]);
+        w.extend([p.floor as u64, (p.floor >> 64) as u64]);
         w.extend(self.rng.state());
         w.extend([self.moves, self.accepted, self.phase, self.temp.to_bits()]);
         w.extend([self.target as u64, (self.target >> 64) as u64]);
@@ -687,7 +707,7 @@ impl Chain {
     /// A chain from `save`'s words.
     pub fn restore(w: &[u64]) -> Result<Chain> {
         let bad_state = || crate::Error("not a saved sequence-annealing state (wrong version or truncated)".into());
-        if w.len() < 25 || w[0] != 0x5345_514F_5054_0001 || !(1..=MAX_M as u64).contains(&w[1]) {
+        if w.len() < 27 || w[0] != VERSION || !(1..=MAX_M as u64).contains(&w[1]) {
             return Err(bad_state());
         }
         let m = w[1] as u32;
@@ -699,7 +719,9 @@ impl Chain {
             from: w[8] as u32,
             grow: w[9],
             aim: w[10] != 0,
+            floor: w[11] as u128 | (w[12] as u128) << 64,
         };
+        let w = &w[2..]; // the words after the floor sit where version 1 had them
         let head = 21 + 2 * m as usize;
         if w.len() < head + 2 * n + 1 {
             return Err(bad_state());
@@ -909,10 +931,14 @@ mod tests {
         let mut cc = vec![0u32; n];
         let mut e = 0;
         for k in c.params.from..=c.to {
+            // Level k's threshold from the target (and the floor at the full level), not from the chain's tables.
+            let sk = if k == c.m { c.target.max(c.params.floor) } else { c.target };
+            let t = sk.div_ceil(1u128 << k).min(u64::MAX as u128) as u64;
+            assert_eq!(t, c.tk[k as usize]);
             for i in 0..1usize << k {
                 for j in i + 1..1usize << k {
                     let d2 = d2_torus(c.pts[i], c.pts[j]);
-                    if d2 < c.tk[k as usize] {
+                    if d2 < t {
                         e += c.weight(k, d2);
                         cc[i] += 1;
                         cc[j] += 1;
@@ -951,7 +977,10 @@ mod tests {
         /// a sequence with the recorded s_k (brute force).
         #[test]
         fn annealing_keeps_the_sequence_and_exact_books(m in 1u32..=7, seed in any::<u64>(), steps in 1usize..600, coarse in 0u32..8) {
-            let params = Params { schedule: Schedule { t_hi: 0.5, t_lo: 0.01, cycle: 97, focus: 0.6 }, deep: 6, coarse, from: 1 + (seed % m as u64) as u32, grow: seed % 3, aim: seed % 2 == 1 };
+            // A floor on the full set of 0, half or all of the start's s_M (met at the start), or twice it (not met).
+            let s_full = prefix_quality(&start(m, seed))[m as usize - 1];
+            let floor = s_full * ((seed >> 8) % 5) as u128 / 2;
+            let params = Params { schedule: Schedule { t_hi: 0.5, t_lo: 0.01, cycle: 97, focus: 0.6 }, deep: 6, coarse, from: 1 + (seed % m as u64) as u32, grow: seed % 3, aim: seed % 2 == 1, floor };
             let mut c = Chain::new(start(m, seed), seed, params).unwrap();
             let stop = AtomicBool::new(false);
             for _ in 0..steps {
@@ -972,6 +1001,9 @@ mod tests {
             prop_assert_eq!(have, bad);
             prop_assert!(is_sequence_slow(&c.best_pts));
             prop_assert_eq!(brute_s(&c.best_pts), c.best_s.clone());
+            if floor <= s_full {
+                prop_assert!(c.best_s[m as usize - 1] >= floor, "the best state lost the floor");
+            }
             prop_assert_eq!(prefix_quality(&c.pts), brute_s(&c.pts));
             // Save / restore continues identically.
             let mut r = Chain::restore(&c.save()).unwrap();
