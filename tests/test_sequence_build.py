@@ -207,6 +207,16 @@ def test_a_floor_keeps_the_full_set_while_the_prefixes_improve():
     assert free["r"][-1] < 0.70 < kept["r"][-1]  # without the floor the annealer trades the full set down
 
 
+def test_a_floor_not_reached_is_reported(tmp_path):
+    # Scrambled Sobol' at m = 5 is far below r_5 = 0.9 (beyond every (0,5,2)-net): the run says so.
+    res = _cli("--m", 5, "--moves", 2000, "--floor", "0.9", "-o", tmp_path / "x.npy", "--json")
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout)["results"][0]
+    assert out["floor_met"] is False and "did not reach the floor" in res.stderr
+    res = _cli("--m", 5, "--moves", 2000, "--floor", "0.01", "-o", tmp_path / "y.npy", "--json")
+    assert json.loads(res.stdout)["results"][0]["floor_met"] is True and "floor" not in res.stderr
+
+
 def test_checkpoint_of_another_run_is_refused(tmp_path):
     ck = tmp_path / "a.ck"
     assert _cli("--m", 5, "--moves", 100, "--seed", 1, "--checkpoint", ck, "-o", tmp_path / "a.npy").returncode == 0

@@ -78,6 +78,10 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
         np.save(path, np.ascontiguousarray(r["points"], dtype=np.uint32))
         summary.append({"set": r["set"], "file": str(path), "moves": r["moves"], "min_r": min(r["r"]),
                         "r": [round(v, 6) for v in r["r"]], "s": [str(v) for v in r["s"]]})
+        if floor_value is not None:  # a start below the floor may never climb to it: say so, never hide it
+            summary[-1]["floor_met"] = r["s"][-1] >= floor_value
+            if not summary[-1]["floor_met"]:
+                click.echo(f"tmsnets: warning: set {r['set']} did not reach the floor (r_{m} = {r['r'][-1]:.4f} < {floor})", err=True)
     if as_json:
         click.echo(json.dumps({"m": m, "sets": sets, "seed": seed, "seconds": round(secs, 1), "results": summary}, indent=1))
     else:
