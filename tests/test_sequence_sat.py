@@ -168,3 +168,11 @@ def test_bad_input(args, msg):
     res = CliRunner().invoke(cli, ["sequence", "sat", "--no-progress", *args])
     assert res.exit_code == 2
     assert msg in res.output and "Traceback" not in res.output
+
+
+def test_seconds_bound_a_solve_that_takes_longer():
+    # 64 points at 0.6 take CaDiCaL about 20 s to refute; with a 1 s budget the solve stops between
+    # conflict slices (PySAT's CaDiCaL has no interrupt and holds the GIL for a whole call) and says so.
+    res = sat.solve_sequence(6, "0.6", 8, seconds=1)
+    assert res.status == "unknown" and not res.proved
+    assert res.seconds < 15, res.seconds

@@ -14,7 +14,6 @@ Ctrl-C stops it cleanly.
 from __future__ import annotations
 
 import sys
-import threading
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -24,6 +23,7 @@ import numpy as np
 from tmsnets import _core
 
 SOLVER = "cadical195"
+SLICE_CONFLICTS = 500  # conflicts per solve call: seconds at most on the 10-million-clause encodings
 
 
 class Interrupted(Exception):
@@ -108,25 +108,25 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
         if progress:
             print(f"sat: {cnf.nvars} variables, {nclauses} clauses ({time.perf_counter() - t0:.1f} s to build)",
                   file=sys.stderr, flush=True)
-        answer: list = []
-        worker = threading.Thread(target=lambda: answer.append(solver.solve_limited(expect_interrupt=True)))
-        worker.start()
+        # PySAT's CaDiCaL holds the GIL for a whole solve and has no interrupt(), so the solve runs in
+        # slices of a fixed number of conflicts (CaDiCaL keeps what it learned between them): the clock
+        # and Ctrl-C are looked at between slices, and the answer does not depend on the machine's speed.
         deadline = None if seconds is None else time.perf_counter() + seconds
         last = time.perf_counter()
+        answer = None
         try:
-            while worker.is_alive():
-                worker.join(0.2)
+            while answer is None:
+                if deadline is not None and time.perf_counter() >= deadline:
+                    break
+                solver.conf_budget(SLICE_CONFLICTS)
+                answer = solver.solve_limited()
                 now = time.perf_counter()
-                if deadline is not None and now >= deadline:
-                    solver.interrupt()
                 if progress and now - last >= 10:
                     print(f"sat: solving, {now - t0:.0f} s", file=sys.stderr, flush=True)
                     last = now
         except KeyboardInterrupt:
-            solver.interrupt()
-            worker.join()
             raise Interrupted("stopped: the solver was interrupted, nothing is known (a solve cannot be resumed)") from None
-        status = {True: "sat", False: "unsat", None: "unknown"}[answer[0]]
+        status = {True: "sat", False: "unsat", None: "unknown"}[answer]
         if proof_path and status == "unsat":
             with open(proof_path, "w") as f:
                 f.writelines(line + "\n" for line in solver.get_proof())
