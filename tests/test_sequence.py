@@ -216,6 +216,8 @@ def set_dir(tmp_path_factory):
     d = tmp_path_factory.mktemp("sets")
     for k, seed in enumerate(BASELINE_SEEDS):
         np.save(d / f"m16-set{k}.npy", sq.baseline("sobol-owen", SEQ_M, seed))
+    for k in range(2):  # a full family of two sets, told apart from the balanced ones by its file names
+        np.save(d / f"full-m16-set{k}.npy", sq.baseline("sobol-owen", SEQ_M, 1000 + k))
     return d
 
 
@@ -375,6 +377,27 @@ def test_cli_best_and_export(tmp_path, sets_env):
     assert "Usage" in ok("sequence", "--help") and "Usage" in ok("sequence", "export", "--help")
 
 
+def test_the_full_family_is_its_own_sets(tmp_path, sets_env):
+    full1 = np.load(sets_env / "full-m16-set1.npy")
+    assert [k for m, k, _ in ss.available_sets()] == [0, 1, 2, 3, 4]  # the balanced family only
+    assert [k for m, k, _ in ss.available_sets(family="full")] == [0, 1]
+    assert np.array_equal(sq.best(7, 1, family="full"), full1[:128])
+    with pytest.raises(ValueError, match="no shipped full-family sequence set 2"):
+        sq.best(4, 2, family="full")
+    with pytest.raises(ValueError, match="unknown sequence family"):
+        sq.best(4, family="widest")
+    j = json.loads(ok("sequence", "best", "--m", 5, "--set", 1, "--full", "--format", "json"))
+    assert j == {"m": 5, "bits": 32, "set": 1, "points": full1[:32].tolist(), "family": "full"}
+    assert "no shipped full-family sequence set 3" in fails("sequence", "best", "--m", 5, "--set", 3, "--full")
+    assert "--short and --full" in fails("sequence", "best", "--m", 5, "--short", "--full")
+    ok("sequence", "export", "--format", "npy", "--full", "-o", tmp_path / "full.npy")
+    assert np.array_equal(np.load(tmp_path / "full.npy"), np.stack([np.load(sets_env / f"full-m16-set{k}.npy") for k in range(2)]))
+    assert json.loads(sq.export("json", family="full"))["family"] == "full"
+    assert "r >= 0.8" in sq.export("c-header", family="full").split("*/")[0]
+    e = sq.TMSSequenceEngine(set=1, scramble=None, family="full")
+    assert np.array_equal(e.random(64), full1[:64] / 2.0**32)
+
+
 def test_cli_without_sets(tmp_path, monkeypatch):
     monkeypatch.setenv(ss.ENV, str(tmp_path))
     assert "no shipped sequence" in fails("sequence", "best", "--m", 4)
@@ -388,7 +411,7 @@ def test_comparison_writes_table_and_figures(tmp_path, sets_env):
 
     res = compare(tmp_path, max_k=10, spectrum_ks=(6, 8))
     names = [r["name"] for r in res["rows"]]
-    assert names[:5] == [f"tmsnets set {k}" for k in range(5)]
+    assert names[:7] == [f"tmsnets set {k}" for k in range(5)] + ["tmsnets full set 0", "tmsnets full set 1"]
     assert {"pmj02", "pmj02bn", "sobol", "sobol-owen", "catalog net m=10"} <= set(names)
     for r in res["rows"]:
         assert len(r["r"]) == 10 and r["is_sequence"] == (not r["name"].startswith("catalog"))

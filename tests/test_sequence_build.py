@@ -278,14 +278,20 @@ def test_a_shorter_start_is_extended_and_kept_as_the_prefix(tmp_path):
         _core.extend_sequence(short["points"][[0, 2, 1] + list(range(3, 32))], 8)  # no longer a sequence
 
 
-SHIPPED = sorted(DATA.glob("m*-set*.npy"))
+SHIPPED = sorted(DATA.glob("m*-set*.npy")) + sorted(DATA.glob("full-m*-set*.npy"))
+FULL = sorted(DATA.glob("full-m*-set*.npy"))
+
+
+def set_m(path) -> int:
+    """M of a shipped set file (m16-set0.npy, full-m16-set3.npy)."""
+    return int(path.name.rsplit("-set", 1)[0].rsplit("m", 1)[1])
 
 
 @pytest.mark.skipif(not SHIPPED, reason="no shipped sets")
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_shipped_sets_are_sequences_with_the_recorded_prefix_d2(path):
     p = np.load(path)
-    m = int(path.name[1:path.name.index("-")])
+    m = set_m(path)
     assert p.dtype == np.uint32 and p.shape == (1 << m, 2)
     assert is_sequence_slow(p)
     s = [int(v) for v in _core.sequence_prefix_quality(p)]
@@ -293,6 +299,17 @@ def test_shipped_sets_are_sequences_with_the_recorded_prefix_d2(path):
     recorded = json.loads((DATA / "sets.json").read_text())[path.name]
     assert [int(v) for v in recorded["s"]] == s
     assert recorded["r"] == [round(v, 4) for v in r_values(s)]
+
+
+@pytest.mark.skipif(not FULL, reason="no full-family sets shipped")
+@pytest.mark.parametrize("path", FULL, ids=lambda p: p.name)
+def test_full_family_sets_keep_the_whole_set_a_good_net(path):
+    """The full family's claim, r_16 >= 0.8 for the whole set, decided exactly on d2 measured afresh:
+    r = d2 n 2^-64 sqrt(3)/2 >= 4/5  <=>  75 (d2 n)^2 >= 64 * 2^128."""
+    p = np.load(path)
+    d2 = int(_core.min_distance2(p, 32, True)[0])
+    assert 75 * (d2 * len(p)) ** 2 >= 64 << 128
+    assert min(r_values([int(v) for v in _core.sequence_prefix_quality(p)])) > 0.01  # its prefixes are not left to chance
 
 
 def best_xor_chain(p: np.ndarray) -> tuple[list[int], list[int]]:

@@ -60,14 +60,22 @@ sequence_group.add_command(build_command)
 @click.option("--integer", is_flag=True, help="32-bit integer coordinates instead of floats (value · 2^-32)")
 @click.option("--short", "short_", is_flag=True,
               help="the best sequence of exactly 2^m points found (m = 4..8) instead of a prefix of a long set")
+@click.option("--full", "full", is_flag=True,
+              help="a set of the full family: its whole 2^16 points keep r_16 >= 0.8 (a good fixed-size net), the prefixes less")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="file (default stdout)")
-def best_cmd(m, set_, fmt, integer, short_, output):
-    """The first 2^m points of a shipped sequence (or, with --short, the best 2^m-point sequence found)."""
+def best_cmd(m, set_, fmt, integer, short_, full, output):
+    """The first 2^m points of a shipped sequence (or, with --short, the best 2^m-point sequence found;
+    with --full, of a set whose full 2^16 points stay a good net)."""
     if short_ and set_:
         raise click.UsageError("--short has one sequence per m: no --set")
-    pts = short(m) if short_ else best(m, set_)
+    if short_ and full:
+        raise click.UsageError("--short and --full are different sequences: give one")
+    pts = short(m) if short_ else best(m, set_, family="full" if full else "balanced")
     if fmt == "json":
-        text = json.dumps({"m": m, "bits": BITS, "set": set_, "points": pts.tolist()}) + "\n"
+        doc = {"m": m, "bits": BITS, "set": set_, "points": pts.tolist()}
+        if full:
+            doc["family"] = "full"
+        text = json.dumps(doc) + "\n"
         if output:
             Path(output).write_text(text)
         else:
@@ -80,11 +88,12 @@ def best_cmd(m, set_, fmt, integer, short_, output):
 @click.option("--format", "fmt", type=click.Choice(EXPORT_FORMATS), default="c-header", show_default=True)
 @click.option("--m", type=click.Choice(["16", "20"]), default="16", show_default=True, help="which sets: 2^m points")
 @click.option("--name", default="TMSNets02Samples", show_default=True, help="the C array's name")
+@click.option("--full", "full", is_flag=True, help="the full family (r_16 >= 0.8 for the whole set; m = 16)")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="file (default stdout)")
-def export_cmd(fmt, m, name, output):
+def export_cmd(fmt, m, name, full, output):
     """Every shipped set in one file: a C header `uint32_t name[sets][points][2]` (pbrt-v4's PMJ02BN
     shape and encoding: value · 2^-32 is the coordinate), a (sets, points, 2) .npy, or JSON."""
-    export(fmt, output if output else sys.stdout, m=int(m), name=name)
+    export(fmt, output if output else sys.stdout, m=int(m), name=name, family="full" if full else "balanced")
 
 
 @sequence_group.command("order")

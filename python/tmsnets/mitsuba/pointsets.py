@@ -228,6 +228,7 @@ _TABLES: dict[str, Callable[[int, int, int], np.ndarray]] = {
     "new": lambda m, pair, seed: _net_fixed(_construction_points("new", m), m),
     "gk08": lambda m, pair, seed: _net_fixed(_construction_points("gk08", m), m),
     "sequence": lambda m, pair, seed: _sequence_module().best(m, pair),
+    "sequence-full": lambda m, pair, seed: _sequence_module().best(m, pair, family="full"),
     "pmj02bn": lambda m, pair, seed: _sequence_module().baseline("pmj02bn", m, _mix32(seed, pair, 7)),
 }
 
@@ -332,6 +333,7 @@ POINT_SETS: dict[str, PointSet] = {
     "random": PointSet("random", "independent uniform points (hashed)", "random"),
     "jittered": PointSet("jittered", "one uniform point per cell of the most square a×b grid", "jittered"),
     "sequence": PointSet("sequence", "tmsnets' progressive (0,2)-sequence", "table"),
+    "sequence-full": PointSet("sequence-full", "tmsnets' (0,2)-sequence whose full 2^16 points keep r >= 0.8", "table"),
     "pmj02bn": PointSet("pmj02bn", "progressive multi-jittered (0,2) with blue noise", "table"),
     **{f"mitsuba:{s}": PointSet(f"mitsuba:{s}", f"Mitsuba's '{s}' sampler", "mitsuba", sampler=s)
        for s in MITSUBA_SAMPLERS},
@@ -342,9 +344,11 @@ def available() -> list[str]:
     """The names that work in this build (sequence and pmj02bn need tmsnets.sequence)."""
     names = []
     for n in POINT_SETS:
-        if n in ("sequence", "pmj02bn"):
+        if n in ("sequence", "sequence-full", "pmj02bn"):
             try:
-                _sequence_module()
+                seq = _sequence_module()
+                if n == "sequence-full" and not seq.available_sets(family="full"):
+                    continue  # no full-family sets in this data folder
             except ValueError:
                 continue
         names.append(n)

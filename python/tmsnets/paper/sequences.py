@@ -27,6 +27,8 @@ def catalog_as_sequence(m: int) -> np.ndarray:
 def sequences(max_k: int = 16, seed: int = 0) -> dict[str, np.ndarray]:
     """Every sequence of the comparison, 2^max_k points each: shipped sets first."""
     out = {f"tmsnets set {k}": load_set(p)[: 2**max_k] for m, k, p in available_sets() if m == 16 and max_k <= m}
+    out.update({f"tmsnets full set {k}": load_set(p)[: 2**max_k]
+                for m, k, p in available_sets(family="full") if m == 16 and max_k <= m})
     for name in ("pmj02", "pmj02bn", "sobol", "sobol-owen"):
         out[name] = baseline(name, max_k, seed)
     out[f"catalog net m={max_k}"] = catalog_as_sequence(max_k)
@@ -63,6 +65,8 @@ def markdown(table: list[dict]) -> str:
 def _figure_rk(table: list[dict], path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7.6, 4.4), dpi=150)
     for r in table:
+        if r["name"].startswith("tmsnets full set") and not r["name"].endswith(" 0"):
+            continue  # one line of the full family: its sets share their coarse structure
         ks = np.arange(1, len(r["r"]) + 1)
         shipped = r["name"].startswith("tmsnets")
         ax.semilogy(ks, np.maximum(r["r"], 1e-7), marker="o" if shipped else ".", lw=1.6 if shipped else 1.0,
@@ -135,6 +139,6 @@ def compare(out_dir, max_k: int = 16, seed: int = 0, spectrum_ks=(8, 10, 12), pr
                   + "\n" + ordered_catalog(min(11, max_k)))
     paths = [md, _figure_rk(table, out / "sequence_rk.png"),
              _figure_spectra({n: p for n, p in seqs.items()
-                              if not n.startswith("tmsnets set") or n == "tmsnets set 0"},
+                              if not n.startswith("tmsnets") or n.endswith(" set 0")},
                              [k for k in spectrum_ks if k <= max_k], out / "sequence_spectra.png")]
     return {"rows": table, "paths": paths}

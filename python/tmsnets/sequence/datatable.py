@@ -38,8 +38,10 @@ def measure(paths) -> dict:
 def table(sets: dict) -> str:
     """One table per size: r_k of every set, the minimum over the sets per k, the minimum over k per set."""
     out = []
-    for size in sorted({n.split("-")[0] for n in sets}, key=lambda t: int(t[1:])):
-        names = sorted(n for n in sets if n.startswith(size + "-"))
+    # one table per family and size: "m16", "m20", "full-m16" (the name before "-set")
+    groups = {n.rsplit("-set", 1)[0] for n in sets}
+    for size in sorted(groups, key=lambda t: (t.startswith("full-"), int(t.rsplit("m", 1)[1]))):
+        names = sorted(n for n in sets if n.rsplit("-set", 1)[0] == size)
         m = len(sets[names[0]]["r"])
         lines = ["| k | " + " | ".join(n.removesuffix(".npy") for n in names) + " | min over sets |",
                  "|" + "---|" * (len(names) + 2)]
@@ -78,7 +80,7 @@ def main(argv=None) -> int:
     ap.add_argument("--run", action="append", default=[], help="a sequence build --json output")
     ap.add_argument("--reorder", action="store_true", help="put every set in its best prefix order, in place")
     a = ap.parse_args(argv)
-    paths = sorted(DATA.glob("m*-set*.npy"))
+    paths = sorted(DATA.glob("m*-set*.npy")) + sorted(DATA.glob("full-m*-set*.npy"))
     sets = measure(paths)
     old = json.loads((DATA / "sets.json").read_text()) if (DATA / "sets.json").exists() else {}
     # a file that --reorder rewrote still matches its run through the annealed chain kept in sets.json

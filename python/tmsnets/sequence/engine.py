@@ -28,6 +28,9 @@ class TMSSequenceEngine(TMSNetEngine):
         "shift": a random toroidal shift on the 2^32 grid (Cranley–Patterson; every prefix keeps its
         toroidal minimum distance). "owen": Owen scrambling of the 32 digits (every aligned block stays
         a net, distances change). None: the points as shipped.
+    family : "balanced" or "full"
+        "balanced" (default): every prefix about as good as the others; "full": the full 2^16 points
+        keep r_16 >= 0.8 (a good fixed-size net), the prefixes less (see the data README).
     rng, seed : seed of the randomisation, as for scipy's engines.
 
     ``random(n)`` continues the sequence; ``random_base2(k)`` returns the next aligned block of 2^k
@@ -37,7 +40,7 @@ class TMSSequenceEngine(TMSNetEngine):
     """
 
     def __init__(self, d: int = 2, set: int = 0, *, m: int = 16, scramble: str | None = "shift",  # noqa: A002
-                 optimization=None, rng=None, seed=None):
+                 family: str = "balanced", optimization=None, rng=None, seed=None):
         if rng is None:
             rng = seed
         if d != 2:
@@ -46,8 +49,8 @@ class TMSSequenceEngine(TMSNetEngine):
             raise ValueError(f"scramble must be 'shift', 'owen' or None, got {scramble!r}")
         # The net engine's draw bookkeeping (_check, reset, fast_forward) is reused; its net is not.
         qmc.QMCEngine.__init__(self, d=d, optimization=optimization, rng=rng)
-        self.set, self.m, self.scramble = int(set), int(m), scramble
-        self._base = best(self.m, self.set)
+        self.set, self.m, self.scramble, self.family = int(set), int(m), scramble, family
+        self._base = best(self.m, self.set, family=family)
         self._draw_shift()
 
     def _draw_shift(self) -> None:

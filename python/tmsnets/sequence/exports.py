@@ -10,31 +10,35 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import BITS
-from .sets import available_sets, load_set
+from .sets import _label, available_sets, load_set
 
 EXPORT_FORMATS = ("c-header", "npy", "json")
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 
-def shipped_stack(m: int = 16, data_dir: Path | None = None) -> np.ndarray:
-    """Every shipped set of 2^m points (set 0, 1, ... without gaps), stacked: uint32 (sets, 2^m, 2)."""
-    have = {k: p for mm, k, p in available_sets(data_dir) if mm == m}
+def shipped_stack(m: int = 16, data_dir: Path | None = None, family: str = "balanced") -> np.ndarray:
+    """Every shipped set of 2^m points of `family` (set 0, 1, ... without gaps), stacked: uint32 (sets, 2^m, 2)."""
+    have = {k: p for mm, k, p in available_sets(data_dir, family) if mm == m}
     if 0 not in have:
-        raise ValueError(f"no shipped sequence sets of 2^{m} points (`tmsnets sequence build` makes them)")
+        raise ValueError(f"no shipped {_label(family)} sets of 2^{m} points (`tmsnets sequence build` makes them)")
     sets = []
     while len(sets) in have:
         sets.append(load_set(have[len(sets)]))
     return np.stack(sets)
 
 
-def c_header(stack: np.ndarray, name: str = "TMSNets02Samples") -> str:
+_WHAT = {"balanced": "with a large minimum distance in every prefix",
+         "full": "whose full set keeps a large minimum distance (r >= 0.8), the prefixes less"}
+
+
+def c_header(stack: np.ndarray, name: str = "TMSNets02Samples", family: str = "balanced") -> str:
     """The sets as a C header defining `static const uint32_t name[sets][points][2]`."""
     if not _IDENT.match(name):
         raise ValueError(f"'{name}' is not a C identifier")
     s, n, _ = stack.shape
     upper = name.upper()
     out = io.StringIO()
-    out.write(f"/* {s} progressive (0,2)-sequences of {n} points with a large minimum distance in every prefix\n"
+    out.write(f"/* {s} progressive (0,2)-sequences of {n} points {_WHAT[family]}\n"
               f" * (tmsnets). Shape and encoding as pbrt-v4's PMJ02bnSamples: value * 2^-32 is the coordinate\n"
               f" * in [0,1); every aligned block of 2^k points of a set is a (0,k,2)-net in base 2. */\n")
     out.write(f"#pragma once\n#include <stdint.h>\n\n#define {upper}_SETS {s}\n#define {upper}_POINTS {n}\n\n")
@@ -61,20 +65,21 @@ def parse_c_header(text: str) -> np.ndarray:
     return vals.astype(np.uint32).reshape(s, n, 2)
 
 
-def export(fmt: str, out=None, *, m: int = 16, name: str = "TMSNets02Samples", data_dir: Path | None = None):
-    """Write every shipped set of 2^m points as `fmt` (c-header, npy, json) to `out` (a path or a
-    stream); with out=None return the text (bytes for npy)."""
+def export(fmt: str, out=None, *, m: int = 16, name: str = "TMSNets02Samples", data_dir: Path | None = None,
+           family: str = "balanced"):
+    """Write every shipped set of 2^m points of `family` as `fmt` (c-header, npy, json) to `out` (a
+    path or a stream); with out=None return the text (bytes for npy)."""
     if fmt not in EXPORT_FORMATS:
         raise ValueError(f"unknown export format '{fmt}' ({', '.join(EXPORT_FORMATS)})")
-    stack = shipped_stack(m, data_dir)
+    stack = shipped_stack(m, data_dir, family)
     if fmt == "npy":
         buf = io.BytesIO()
         np.save(buf, stack)
         data: str | bytes = buf.getvalue()
     elif fmt == "json":
-        data = json.dumps({"m": m, "bits": BITS, "sets": stack.tolist()}) + "\n"
+        data = json.dumps({"m": m, "bits": BITS, "family": family, "sets": stack.tolist()}) + "\n"
     else:
-        data = c_header(stack, name)
+        data = c_header(stack, name, family)
     if out is None:
         return data
     if hasattr(out, "write"):

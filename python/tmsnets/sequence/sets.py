@@ -1,5 +1,9 @@
-"""The shipped sequences (data/m16-set{0..4}.npy, m20-set0.npy, and the best short ones found,
-data/short-m{4..8}.npy; written by `tmsnets sequence build`): loading, checking and taking prefixes."""
+"""The shipped sequences, written by `tmsnets sequence build`: loading, checking and taking prefixes.
+
+Two families of long sets: "balanced" (data/m16-set{0..4}.npy, m20-set0.npy), every prefix as good
+as the others, and "full" (data/full-m16-set{0..4}.npy), whose full 2^16 points stay a good
+fixed-size net (r_16 >= 0.8) at the price of the prefixes; and the best short sequences found,
+data/short-m{4..8}.npy."""
 from __future__ import annotations
 
 import os
@@ -17,17 +21,29 @@ ENV = "TMSNETS_SEQUENCE_DATA"  # another folder of set files instead of the ship
 def sets_dir() -> Path:
     """Where the set files are: $TMSNETS_SEQUENCE_DATA if set, else the shipped data folder."""
     return Path(os.environ[ENV]) if os.environ.get(ENV) else DATA_DIR
-_NAME = re.compile(r"^m(\d+)-set(\d+)\.npy$")
+FAMILIES = {"balanced": "", "full": "full-"}  # family -> file name prefix
+_NAME = re.compile(r"^(full-)?m(\d+)-set(\d+)\.npy$")
 
 
-def available_sets(data_dir: Path | None = None) -> list[tuple[int, int, Path]]:
-    """(M, set, path) of every shipped set file, sorted."""
+def _family_prefix(family: str) -> str:
+    if family not in FAMILIES:
+        raise ValueError(f"unknown sequence family '{family}' ({', '.join(FAMILIES)})")
+    return FAMILIES[family]
+
+
+def _label(family: str) -> str:
+    return "sequence" if family == "balanced" else f"{family}-family sequence"
+
+
+def available_sets(data_dir: Path | None = None, family: str = "balanced") -> list[tuple[int, int, Path]]:
+    """(M, set, path) of every shipped set file of `family` (balanced or full), sorted."""
+    prefix = _family_prefix(family)
     d = Path(data_dir) if data_dir else sets_dir()
     out = []
-    for p in d.glob("m*-set*.npy") if d.is_dir() else []:
+    for p in d.glob(f"{prefix}m*-set*.npy") if d.is_dir() else []:
         mt = _NAME.match(p.name)
-        if mt:
-            out.append((int(mt.group(1)), int(mt.group(2)), p))
+        if mt and (mt.group(1) or "") == prefix:
+            out.append((int(mt.group(2)), int(mt.group(3)), p))
     return sorted(out)
 
 
@@ -62,16 +78,18 @@ def short(m: int, data_dir: Path | None = None) -> np.ndarray:
     return a
 
 
-def best(m: int, set: int = 0, data_dir: Path | None = None) -> np.ndarray:  # noqa: A002 (the brief's name)
-    """The first 2^m points of shipped set `set`: a prefix of the m16 set for m ≤ 16, of the m20 set
-    for 16 < m ≤ 20. ValueError if m is out of range or the set is not shipped."""
+def best(m: int, set: int = 0, data_dir: Path | None = None, family: str = "balanced") -> np.ndarray:  # noqa: A002 (the brief's name)
+    """The first 2^m points of shipped set `set` of `family`: a prefix of the m16 set for m ≤ 16, of
+    the m20 set for 16 < m ≤ 20 (balanced); "full" sets are 2^16 points whose whole keeps r_16 >= 0.8.
+    ValueError if m is out of range or the set is not shipped."""
     m, k = int(m), int(set)
     if not 1 <= m <= MAX_M:
         raise ValueError(f"m must be in 1..{MAX_M}, got {m}")
-    have = {(mm, kk): p for mm, kk, p in available_sets(data_dir)}
+    prefix = _family_prefix(family)
+    have = {(mm, kk): p for mm, kk, p in available_sets(data_dir, family)}
     size = next((mm for mm in (16, 20) if mm >= m and (mm, k) in have), None)
     if size is None:
-        shipped = ", ".join(f"m{mm}-set{kk}" for mm, kk in sorted(have)) or "none"
-        raise ValueError(f"no shipped sequence set {k} with at least 2^{m} points (shipped: {shipped}; "
+        shipped = ", ".join(f"{prefix}m{mm}-set{kk}" for mm, kk in sorted(have)) or "none"
+        raise ValueError(f"no shipped {_label(family)} set {k} with at least 2^{m} points (shipped: {shipped}; "
                          f"`tmsnets sequence build` makes them)")
     return np.ascontiguousarray(load_set(have[(size, k)])[: 2**m])
