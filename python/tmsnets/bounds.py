@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 
 def hexagonal_d2(m: int) -> float:
@@ -37,3 +38,15 @@ def bound_d2(m: int, s: int = 2) -> float:
 def packing_fraction(d2: int, m: int, s: int = 2) -> float:
     """d2 as a fraction of the packing bound of its dimension."""
     return d2 / bound_d2(m, s)
+
+
+def least_s_for_r(r, bits: int = 32) -> int:
+    """The least integer s = d2 · n (d2 on the 2^bits grid, n points) whose packing fraction
+    r = s · 4^-bits · √3/2 is at least the decimal r (a string or number, r > 0), exactly:
+    the least s with 3 s^2 >= 4 r^2 16^bits."""
+    t = Fraction(str(r))
+    if t <= 0:
+        raise ValueError(f"r must be positive, got {r}")
+    num, den = 4 * t.numerator**2 << (4 * bits), 3 * t.denominator**2
+    x = -(-num // den)  # s^2 >= num/den  <=>  s^2 >= ceil(num/den), s^2 being an integer
+    return math.isqrt(x - 1) + 1

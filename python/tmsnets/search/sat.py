@@ -16,11 +16,11 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass, field
-from fractions import Fraction
 
 import numpy as np
 
 from tmsnets import _core
+from tmsnets.bounds import least_s_for_r
 
 SOLVER = "cadical195"
 SLICE_CONFLICTS = 500  # conflicts per solve call: seconds at most on the 10-million-clause encodings
@@ -62,8 +62,7 @@ class SatResult:
 def reaches(d2: int, n: int, target: str) -> bool:
     """Whether r = d2 · n · √3/2 (d2 on the 2^32 grid) is at least the decimal target, exactly:
     3 (d2 n)^2 >= (2 t 2^64)^2."""
-    t = Fraction(target)
-    return 3 * (d2 * n * t.denominator) ** 2 >= (2 * t.numerator * 2**64) ** 2
+    return d2 * n >= least_s_for_r(target, 32)
 
 
 def _load(solver, clauses: np.ndarray) -> int:

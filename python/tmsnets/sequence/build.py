@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import _core
+from ..bounds import least_s_for_r
 from ..search import budget
 from ..search.driver import TerminateAsInterrupt
 from .analysis import BITS, as_sequence
@@ -37,13 +38,9 @@ def r_values(s_values) -> list[float]:
 def floor_s(r) -> int:
     """The smallest s = d2 · 2^M (d2 on the 2^32 grid) whose r = s · 2^-64 · √3/2 is at least the decimal r,
     exactly: the least s with 3 s^2 ≥ (2 r 2^64)^2."""
-    t = Fraction(str(r))
-    if not 0 < t < 1:
+    if not 0 < Fraction(str(r)) < 1:
         raise ValueError(f"the floor on the full set's r must be in (0, 1), got {r}")
-    num = 4 * t.numerator**2 << 128
-    den = 3 * t.denominator**2
-    x = -(-num // den)  # s^2 >= num/den  <=>  s^2 >= ceil(num/den), s^2 being an integer
-    return math.isqrt(x - 1) + 1
+    return least_s_for_r(r, BITS)
 
 
 def check(points: np.ndarray) -> list[int]:
