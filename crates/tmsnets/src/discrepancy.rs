@@ -159,7 +159,7 @@ impl Method {
 }
 
 fn check(points: &[f64], s: usize) -> Result<usize> {
-    if s == 0 || points.len() % s != 0 {
+    if s == 0 || !points.len().is_multiple_of(s) {
         bail!("points must have shape (n, s) with s ≥ 1");
     }
     let n = points.len() / s;

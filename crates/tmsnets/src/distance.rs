@@ -106,7 +106,7 @@ fn check_points<T: Coord>(points: &[T], s: usize, m: u32, torus: bool) -> Result
     if s != 2 && s != 3 {
         bail!("minimum distance is implemented for s = 2 and s = 3, got s = {s}");
     }
-    if points.len() % s != 0 {
+    if !points.len().is_multiple_of(s) {
         bail!("{} coordinates do not make whole {s}-dimensional points", points.len());
     }
     if m == 32 && !torus {

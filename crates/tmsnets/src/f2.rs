@@ -42,15 +42,9 @@ pub fn cols_from_rows(rows: &[u32], m: u32) -> Vec<u32> {
 }
 
 /// A row-echelon basis indexed by pivot (highest set bit), for incremental rank tests.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Default)]
 pub struct Basis {
     by_pivot: [u32; 32],
-}
-
-impl Default for Basis {
-    fn default() -> Self {
-        Basis { by_pivot: [0; 32] }
-    }
 }
 
 impl Basis {

@@ -72,7 +72,7 @@ pub fn is_t0_s2(c2: &[u32], m: u32) -> bool {
 /// elementary interval of volume 2^(t−m) holds exactly 2^t points.
 pub fn point_set_t(points: &[u32], s: usize, m: u32) -> Result<u32> {
     check_m(m)?;
-    if s == 0 || points.len() % s != 0 {
+    if s == 0 || !points.len().is_multiple_of(s) {
         bail!("points must be a whole number of {s}-dimensional rows");
     }
     let n = points.len() / s;

@@ -169,7 +169,7 @@ pub fn new_construction(m: u32) -> Result<Vec<u32>> {
         5 => named("eq5-m5"),
         6 => named("eq4-m6"),
         7 => named("fig11d"),
-        _ if m % 2 == 0 => block_diagonal((m - 6) / 2, &named("eq4-m6"), 6),
+        _ if m.is_multiple_of(2) => block_diagonal((m - 6) / 2, &named("eq4-m6"), 6),
         _ => block_diagonal((m - 7) / 2, &named("fig11d"), 7),
     })
 }

@@ -19,6 +19,7 @@
 //!   and vice versa: the two points exchange their cells; every cell keeps its count.
 //! - If k < a: m−k ≥ m+1−a, so y >> (m−k) = y' >> (m−k) (both are y >> (m+1−a) shifted further):
 //!   each point stays in its own cell.
+//!
 //! So every elementary interval holds exactly as many points as before: a (0,m,2)-net stays one
 //! (and the move is its own inverse: the two points are still partners at level a afterwards).
 //!

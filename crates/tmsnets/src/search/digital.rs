@@ -64,7 +64,7 @@ fn better(a: (u64, u64), b: (u64, u64)) -> bool {
 /// temp0 · d2 of the start and falls linearly to 0). Returns the best net met.
 pub fn climb_from(m: u32, c2: &[u32], shift: u32, seed: u64, steps: u64, temp0: f64) -> Result<Climb> {
     check_m(m)?;
-    if m < 2 || m > 24 {
+    if !(2..=24).contains(&m) {
         bail!("the digital-net climb needs 2 ≤ m ≤ 24, got {m}");
     }
     if !is_t0_s2(c2, m) {
@@ -124,7 +124,7 @@ fn climb_with(m: u32, mut c2: Vec<u32>, mut shift: u32, start: &'static str, mut
 /// The climbs are independent, so the result is the same on any number of threads.
 pub fn climbs(m: u32, seed: u64, restarts: usize, steps: u64, temp0: f64) -> Result<Vec<Climb>> {
     check_m(m)?;
-    if m < 2 || m > 24 {
+    if !(2..=24).contains(&m) {
         bail!("the digital-net climb needs 2 ≤ m ≤ 24, got {m}");
     }
     (0..restarts)

@@ -244,7 +244,7 @@ impl Dfs<'_, '_> {
     /// Depth first to the first leaf; true once found (or stopped).
     fn go(&mut self, v: usize) -> bool {
         self.out.stats.nodes += 1;
-        if self.out.stats.nodes % 4096 == 0 && self.stop.is_stopped() {
+        if self.out.stats.nodes.is_multiple_of(4096) && self.stop.is_stopped() {
             self.out.complete = false;
             return true;
         }

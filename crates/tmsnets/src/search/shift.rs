@@ -94,7 +94,7 @@ impl ShiftSearch {
         if p >= m {
             bail!("p must be below m = {m}, got {p}");
         }
-        if b % 2 == 0 || b >= 1 << (m - p) {
+        if b.is_multiple_of(2) || b >= 1 << (m - p) {
             bail!("b must be odd and below 2^(m-p) = {}, got {b}", 1u32 << (m - p));
         }
         Ok(ShiftSearch { m, p, b, n: 1 << m, l: 1 << (m - p), low: None, node_limit: u64::MAX })
@@ -334,7 +334,7 @@ impl State<'_> {
 /// the vectors (2^p ± 1, 2^p ∓ 1)-like pairs of the near-square lattice. (For m = 7, 9 this
 /// formula gives less; the searches reach 130 and 514 there.) None for even m or m < 3.
 pub fn odd_construction(m: u32) -> Option<Vec<u32>> {
-    if m % 2 == 0 || !(3..=31).contains(&m) {
+    if m.is_multiple_of(2) || !(3..=31).contains(&m) {
         return None;
     }
     let p = (m - 1) / 2;
