@@ -70,6 +70,7 @@ def _figure_rk(table: list[dict], path: Path) -> Path:
         ks = np.arange(1, len(r["r"]) + 1)
         shipped = r["name"].startswith("tmsnets")
         ax.semilogy(ks, np.maximum(r["r"], 1e-7), marker="o" if shipped else ".", lw=1.6 if shipped else 1.0,
+                    ls="-" if shipped else "--",  # the colour cycle repeats after ten lines
                     ms=3, label=f"{r['name']} (worst {r['worst_r']:.3g})")
     ax.set_xlabel("k (prefix of n = 2^k points)")
     ax.set_ylabel(r"$r_k = d_{min}^2\, n\, \sqrt{3}/2$")
