@@ -418,6 +418,13 @@ def test_comparison_writes_table_and_figures(tmp_path, sets_env):
     md = (tmp_path / "sequence_rk.md").read_text()
     sob = next(r for r in res["rows"] if r["name"] == "sobol")
     assert f"| sobol | {sob['r'][0]:.3f} |" in md and all(p.exists() and p.stat().st_size > 0 for p in res["paths"])
+    # the discrepancies next to them are scipy's, of the same prefixes
+    from scipy.stats import qmc as _qmc
+    pts = sq.baseline("sobol", 10)[:2**8] / 2.0**32
+    d = res["discrepancy"]["sobol"]
+    assert len(d["WD"]) == 2 and d["WD"][1] == pytest.approx(_qmc.discrepancy(pts, method="WD"), rel=1e-9)
+    assert d["L2-star"][1] == pytest.approx(_qmc.discrepancy(pts, method="L2-star"), rel=1e-9)
+    assert "| sequence | WD k=4 | WD k=8 | L2-star k=4 | L2-star k=8 |" in md
 
 
 # --- the shipped sets (fails until the five m16 sets are in python/tmsnets/sequence/data) ----------

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import catalog
+from ..discrepancy import discrepancies
 from ..sequence.analysis import BITS, analyze_sequence
 from ..sequence.baselines import baseline
 from ..sequence.order import NotOrderable, order_net
@@ -60,6 +61,33 @@ def markdown(table: list[dict]) -> str:
             "packing bound); worst r: the smallest d_min² · n · √3/2 over every prefix n = 2..N, and its n; max t: "
             "the largest t among the power-of-two prefixes; (0,2)-seq.: every aligned block of 2^k points is a "
             "(0,k,2)-net.\n\n" + "\n".join(lines) + "\n")
+
+
+DISCREPANCY_KS = (4, 8, 12, 16)
+DISCREPANCY_METHODS = ("WD", "L2-star")
+
+
+def discrepancy_rows(seqs: dict[str, np.ndarray], ks=DISCREPANCY_KS) -> dict[str, dict[str, list[float]]]:
+    """Per sequence and method: the discrepancy (scipy.stats.qmc.discrepancy's definitions) of the first
+    2^k points for each k; WD (wrap-around) is the torus's own, invariant under the toroidal shifts a
+    renderer applies, as the toroidal d_min is."""
+    out = {}
+    for name, pts in seqs.items():
+        per = [discrepancies(pts[: 2**k], BITS, DISCREPANCY_METHODS) for k in ks if 2**k <= len(pts)]
+        out[name] = {mt: [d[mt] for d in per] for mt in DISCREPANCY_METHODS}
+    return out
+
+
+def discrepancy_markdown(drows: dict, ks=DISCREPANCY_KS) -> str:
+    n = len(next(iter(drows.values()))[DISCREPANCY_METHODS[0]])
+    ks = list(ks)[:n]
+    head = "| sequence | " + " | ".join(f"{mt} k={k}" for mt in DISCREPANCY_METHODS for k in ks) + " |"
+    lines = [head, "|" + "---|" * (1 + len(ks) * len(DISCREPANCY_METHODS))]
+    for name, d in drows.items():
+        lines.append(f"| {name} | " + " | ".join(f"{v:.3e}" for mt in DISCREPANCY_METHODS for v in d[mt]) + " |")
+    return ("Discrepancies next to the distances, of the first 2^k points, as scipy.stats.qmc.discrepancy defines "
+            "them (WD: the squared wrap-around L2 discrepancy, the torus's own; L2-star: the L2-star discrepancy "
+            "itself), computed by `tmsnets.discrepancy`; smaller is better.\n\n" + "\n".join(lines) + "\n")
 
 
 def _figure_rk(table: list[dict], path: Path) -> Path:
@@ -136,10 +164,11 @@ def compare(out_dir, max_k: int = 16, seed: int = 0, spectrum_ks=(8, 10, 12), pr
     seqs = sequences(max_k, seed)
     table = rows(seqs, progress)
     md = out / "sequence_rk.md"
+    drows = discrepancy_rows(seqs)
     md.write_text("# Progressive (0,2)-sequences: r_k of every power-of-two prefix\n\n" + markdown(table)
-                  + "\n" + ordered_catalog(min(11, max_k)))
+                  + "\n" + discrepancy_markdown(drows) + "\n" + ordered_catalog(min(11, max_k)))
     paths = [md, _figure_rk(table, out / "sequence_rk.png"),
              _figure_spectra({n: p for n, p in seqs.items()
                               if not n.startswith("tmsnets") or n.endswith(" set 0")},
                              [k for k in spectrum_ks if k <= max_k], out / "sequence_spectra.png")]
-    return {"rows": table, "paths": paths}
+    return {"rows": table, "discrepancy": drows, "paths": paths}
