@@ -175,4 +175,7 @@ def test_seconds_bound_a_solve_that_takes_longer():
     # conflict slices (PySAT's CaDiCaL has no interrupt and holds the GIL for a whole call) and says so.
     res = sat.solve_sequence(6, "0.6", 8, seconds=1)
     assert res.status == "unknown" and not res.proved
-    assert res.seconds < 15, res.seconds
+    # the budget bounds the solve, not the building of the clauses: one slice past 1 s at most
+    # (a slice of 500 conflicts takes milliseconds here; the margin is for a loaded machine)
+    assert 1 <= res.solve_seconds < 6, res.solve_seconds
+    assert res.seconds >= res.solve_seconds

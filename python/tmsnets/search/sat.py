@@ -43,6 +43,7 @@ class SatResult:
     points: np.ndarray | None = None  # the model at its cell centres (uint32, Sobol's labelling)
     r: list[float] = field(default_factory=list)  # r_k, k = 1..m, of those points
     reaches: bool | None = None  # every r_k >= target, decided exactly
+    solve_seconds: float = 0.0  # of `seconds`, the time in the solver (the rest builds and loads the clauses)
 
     @property
     def proved(self) -> bool:
@@ -52,6 +53,7 @@ class SatResult:
     def to_dict(self) -> dict:
         d = {"m": self.m, "target": self.target, "cells": self.cells, "construct": self.construct,
              "status": self.status, "proved": self.proved, "seconds": round(self.seconds, 3),
+             "solve_seconds": round(self.solve_seconds, 3),
              "nvars": self.nvars, "nclauses": self.nclauses, "solver": SOLVER}
         if self.points is not None:
             d.update({"r": [round(v, 6) for v in self.r], "min_r": round(min(self.r), 6),
@@ -110,8 +112,9 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
         # PySAT's CaDiCaL holds the GIL for a whole solve and has no interrupt(), so the solve runs in
         # slices of a fixed number of conflicts (CaDiCaL keeps what it learned between them): the clock
         # and Ctrl-C are looked at between slices, and the answer does not depend on the machine's speed.
-        deadline = None if seconds is None else time.perf_counter() + seconds
-        last = time.perf_counter()
+        solve_start = time.perf_counter()
+        deadline = None if seconds is None else solve_start + seconds
+        last = solve_start
         answer = None
         try:
             while answer is None:
@@ -125,11 +128,13 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
                     last = now
         except KeyboardInterrupt:
             raise Interrupted("stopped: the solver was interrupted, nothing is known (a solve cannot be resumed)") from None
+        solve_seconds = time.perf_counter() - solve_start
         status = {True: "sat", False: "unsat", None: "unknown"}[answer]
         if proof_path and status == "unsat":
             with open(proof_path, "w") as f:
                 f.writelines(line + "\n" for line in solver.get_proof())
-        result = SatResult(m, str(target), cells, construct, status, 0.0, cnf.nvars, nclauses)
+        result = SatResult(m, str(target), cells, construct, status, 0.0, cnf.nvars, nclauses,
+                           solve_seconds=solve_seconds)
         if status == "sat":
             model = solver.get_model()
             pts = cnf.realize(model[: cnf.nflips])
