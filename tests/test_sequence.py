@@ -406,6 +406,23 @@ def test_cli_without_sets(tmp_path, monkeypatch):
 
 # --- the comparison -------------------------------------------------------------------------------
 
+def test_integration_errors_are_the_shifted_quadrature_rmse():
+    # the harness against a direct loop: every shift, every instance, the exact integral
+    from tmsnets.paper.experiment import _rng, make_integrands
+    from tmsnets.paper.sequences import errors_markdown, integration_errors
+
+    seqs = {"pmj02bn": sq.baseline("pmj02bn", 6, 1), "sobol": sq.baseline("sobol", 6)}
+    errs = integration_errors(seqs, ks=(3, 6), replicates=5, seed=11, instances=4)
+    shifts = _rng(11, 7).random((5, 2))
+    for f in make_integrands(4, 11):
+        for i, k in enumerate((3, 6)):
+            pts = seqs["sobol"][: 2**k] / 2.0**32
+            sq_err = [(f((pts[:, 0] + u[0]) % 1.0, (pts[:, 1] + u[1]) % 1.0).mean(axis=0) - f.exact) ** 2 for u in shifts]
+            assert errs["sobol"][f.name][i] == pytest.approx(math.sqrt(np.mean(sq_err)), rel=1e-12)
+    md = errors_markdown(errs, ks=(3, 6))
+    assert "| pmj02bn | 1.00 | 1.00 |" in md and "| sobol |" in md
+
+
 def test_comparison_writes_table_and_figures(tmp_path, sets_env):
     from tmsnets.paper.sequences import compare
 

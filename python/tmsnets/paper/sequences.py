@@ -90,6 +90,52 @@ def discrepancy_markdown(drows: dict, ks=DISCREPANCY_KS) -> str:
             "itself), computed by `tmsnets.discrepancy`; smaller is better.\n\n" + "\n".join(lines) + "\n")
 
 
+ERROR_KS = (4, 6, 8, 10, 12, 14, 16)
+
+
+def integration_errors(seqs: dict[str, np.ndarray], ks=ERROR_KS, replicates: int = 64, seed: int = 2026,
+                       instances: int = 16) -> dict[str, dict[str, list[float]]]:
+    """Per sequence and integrand family of the paper's experiment (disk, half-plane, Gaussian, ramp):
+    the RMSE of the first 2^k points as a quadrature rule, over `replicates` random toroidal shifts
+    (Cranley–Patterson: each prefix keeps its toroidal d_min) and the family's instances. Every sequence
+    gets the same shifts, so the comparison is paired."""
+    from .experiment import _replicate_mses, _rng, make_integrands
+
+    integrands = make_integrands(instances, seed)
+    shifts = _rng(seed, 7).random((replicates, 2))
+    out: dict = {}
+    for name, pts in seqs.items():
+        unit = pts.astype(np.float64) / 2.0**BITS
+        per = {f.name: [] for f in integrands}
+        for k in ks:
+            if 2**k > len(unit):
+                continue
+            prefix = unit[: 2**k]
+            mses, _ = _replicate_mses(lambda r: (prefix + shifts[r]) % 1.0, integrands, replicates, 2**k, 0)
+            for f in integrands:
+                per[f.name].append(float(math.sqrt(mses[f.name].mean())))
+        out[name] = per
+    return out
+
+
+def errors_markdown(errs: dict, ks=ERROR_KS, ref: str = "pmj02bn") -> str:
+    """The geometric mean over the integrand families of RMSE / RMSE(ref), per sequence and k."""
+    fams = list(next(iter(errs.values())))
+    n = len(errs[ref][fams[0]])
+    ks = list(ks)[:n]
+    lines = ["| sequence | " + " | ".join(f"k={k}" for k in ks) + " |", "|" + "---|" * (len(ks) + 1)]
+    for name, per in errs.items():
+        cells = []
+        for i in range(n):
+            logs = [math.log(per[f][i] / errs[ref][f][i]) for f in fams if per[f][i] > 0 and errs[ref][f][i] > 0]
+            cells.append(f"{math.exp(sum(logs) / len(logs)):.2f}" if logs else "—")
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return (f"Integration error of the prefixes: the RMSE of the first 2^k points as a quadrature rule for the "
+            f"integrands of the paper's experiment ({', '.join(fams)}), over random toroidal shifts, divided by "
+            f"{ref}'s RMSE and averaged geometrically over the families (below 1: smaller error than {ref}).\n\n"
+            + "\n".join(lines) + "\n")
+
+
 def _figure_rk(table: list[dict], path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7.6, 4.4), dpi=150)
     for r in table:
@@ -165,10 +211,12 @@ def compare(out_dir, max_k: int = 16, seed: int = 0, spectrum_ks=(8, 10, 12), pr
     table = rows(seqs, progress)
     md = out / "sequence_rk.md"
     drows = discrepancy_rows(seqs)
+    errs = integration_errors(seqs)
     md.write_text("# Progressive (0,2)-sequences: r_k of every power-of-two prefix\n\n" + markdown(table)
-                  + "\n" + discrepancy_markdown(drows) + "\n" + ordered_catalog(min(11, max_k)))
+                  + "\n" + discrepancy_markdown(drows) + "\n" + errors_markdown(errs) + "\n"
+                  + ordered_catalog(min(11, max_k)))
     paths = [md, _figure_rk(table, out / "sequence_rk.png"),
              _figure_spectra({n: p for n, p in seqs.items()
                               if not n.startswith("tmsnets") or n.endswith(" set 0")},
                              [k for k in spectrum_ks if k <= max_k], out / "sequence_spectra.png")]
-    return {"rows": table, "discrepancy": drows, "paths": paths}
+    return {"rows": table, "discrepancy": drows, "errors": errs, "paths": paths}
