@@ -249,3 +249,21 @@ def test_consecutive_samples_and_pixels_are_uncorrelated(name):
     for lag in (4, 1) if name == "random" else (4,):
         r = np.corrcoef(x[:-lag], x[lag:])[0, 1]
         assert abs(r) < 0.05, (name, lag, r)
+
+
+def test_sequence_point_sets_need_their_sets(tmp_path, monkeypatch):
+    # sequence and sequence-full are offered only where their 2^16-point sets 0 and 1 are in the data folder
+    import shutil
+    from tmsnets.sequence import sets as ss
+
+    monkeypatch.setenv(ss.ENV, str(tmp_path))
+    names = tm.available()
+    assert "sequence" not in names and "sequence-full" not in names and "pmj02bn" in names
+    for k in (0, 1):
+        shutil.copy(ss.DATA_DIR / f"m16-set{k}.npy", tmp_path)
+    names = tm.available()
+    assert "sequence" in names and "sequence-full" not in names
+    shutil.copy(ss.DATA_DIR / "full-m16-set0.npy", tmp_path)
+    assert "sequence-full" not in tm.available()  # one set is not enough for two dimension pairs
+    shutil.copy(ss.DATA_DIR / "full-m16-set1.npy", tmp_path)
+    assert "sequence-full" in tm.available()

@@ -393,7 +393,10 @@ def test_the_full_family_is_its_own_sets(tmp_path, sets_env):
     ok("sequence", "export", "--format", "npy", "--full", "-o", tmp_path / "full.npy")
     assert np.array_equal(np.load(tmp_path / "full.npy"), np.stack([np.load(sets_env / f"full-m16-set{k}.npy") for k in range(2)]))
     assert json.loads(sq.export("json", family="full"))["family"] == "full"
-    assert "r >= 0.8" in sq.export("c-header", family="full").split("*/")[0]
+    header = sq.export("c-header", family="full")
+    assert "r >= 0.8" in header.split("*/")[0] and "TMSNets02FullSamples[2][65536][2]" in header
+    with pytest.raises(ValueError, match="unknown sequence family"):
+        sx.c_header(np.zeros((1, 4, 2), np.uint32), family="widest")
     e = sq.TMSSequenceEngine(set=1, scramble=None, family="full")
     assert np.array_equal(e.random(64), full1[:64] / 2.0**32)
 
@@ -402,6 +405,8 @@ def test_cli_without_sets(tmp_path, monkeypatch):
     monkeypatch.setenv(ss.ENV, str(tmp_path))
     assert "no shipped sequence" in fails("sequence", "best", "--m", 4)
     assert "no shipped sequence" in fails("sequence", "export", "--format", "npy")
+    assert "no shipped full-family sequence" in fails("sequence", "best", "--m", 4, "--full")
+    assert "no shipped full-family sequence" in fails("sequence", "export", "--format", "npy", "--full")
 
 
 # --- the comparison -------------------------------------------------------------------------------
@@ -420,7 +425,9 @@ def test_integration_errors_are_the_shifted_quadrature_rmse():
             sq_err = [(f((pts[:, 0] + u[0]) % 1.0, (pts[:, 1] + u[1]) % 1.0).mean(axis=0) - f.exact) ** 2 for u in shifts]
             assert errs["sobol"][f.name][i] == pytest.approx(math.sqrt(np.mean(sq_err)), rel=1e-12)
     md = errors_markdown(errs, ks=(3, 6))
-    assert "| pmj02bn | 1.00 | 1.00 |" in md and "| sobol |" in md
+    ratio = [math.exp(np.mean([math.log(errs["sobol"][f][i] / errs["pmj02bn"][f][i]) for f in errs["sobol"]]))
+             for i in range(2)]
+    assert f"| sobol | {ratio[0]:.2f} | {ratio[1]:.2f} |" in md
 
 
 def test_comparison_writes_table_and_figures(tmp_path, sets_env):

@@ -453,3 +453,18 @@ def test_best_short_from_the_command_line(tmp_path):
     assert json.loads(out.read_text())["points"] == short(m).tolist()
     assert main(["sequence", "best", "--m", "3", "--short"]) != 0
     assert main(["sequence", "best", "--m", str(m), "--short", "--set", "1"]) != 0
+
+
+@given(st.integers(0, 6), st.integers(1, 400), st.integers(1, 400))
+@settings(max_examples=300, deadline=None)
+def test_least_s_for_r_is_the_least_by_a_scan(bits, p, q):
+    # on small grids the least s with s 4^-bits √3/2 >= r is found by counting up, in exact integers
+    from fractions import Fraction
+
+    from tmsnets.bounds import least_s_for_r
+    dec = f"{min(p, q) / max(p, q):.12f}"  # a decimal string in (0, 1], as the command line gives it
+    r = Fraction(dec)
+    s = least_s_for_r(dec, bits)
+    reach = lambda v: 3 * v * v * r.denominator**2 >= 4 * r.numerator**2 * 16**bits  # noqa: E731
+    first = next(v for v in range(0, 2 * 4**bits + 2) if reach(v))  # r <= 1: s <= 2 4^bits / √3
+    assert s == first

@@ -56,7 +56,7 @@ sequence_group.add_command(build_command)
 @click.option("--m", type=int, required=True, help="the first 2^m points (1..16; up to 20 with an m20 set)")
 @click.option("--set", "set_", type=int, default=0, show_default=True, help="which shipped set")
 @click.option("--format", "fmt", type=click.Choice(POINT_FORMATS), default="txt", show_default=True,
-              help="json is always {m, bits, set, points} with integer coordinates")
+              help="json is always {m, bits, set, points} with integer coordinates (and family with --full)")
 @click.option("--integer", is_flag=True, help="32-bit integer coordinates instead of floats (value · 2^-32)")
 @click.option("--short", "short_", is_flag=True,
               help="the best sequence of exactly 2^m points found (m = 4..8) instead of a prefix of a long set")
@@ -87,7 +87,7 @@ def best_cmd(m, set_, fmt, integer, short_, full, output):
 @sequence_group.command("export")
 @click.option("--format", "fmt", type=click.Choice(EXPORT_FORMATS), default="c-header", show_default=True)
 @click.option("--m", type=click.Choice(["16", "20"]), default="16", show_default=True, help="which sets: 2^m points")
-@click.option("--name", default="TMSNets02Samples", show_default=True, help="the C array's name")
+@click.option("--name", default=None, help="the C array's name (default TMSNets02Samples; with --full TMSNets02FullSamples)")
 @click.option("--full", "full", is_flag=True, help="the full family (r_16 >= 0.8 for the whole set; m = 16)")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="file (default stdout)")
 def export_cmd(fmt, m, name, full, output):

@@ -340,15 +340,25 @@ POINT_SETS: dict[str, PointSet] = {
 }
 
 
+SEQUENCE_FAMILIES = {"sequence": "balanced", "sequence-full": "full"}
+
+
+def _sequence_sets_present(family: str) -> bool:
+    """Whether the data folder holds the 2^16-point sets 0 and 1 of `family` (one per dimension pair)."""
+    have = {(m, k) for m, k, _ in _sequence_module().available_sets(family=family)}
+    return {(16, 0), (16, 1)} <= have
+
+
 def available() -> list[str]:
-    """The names that work in this build (sequence and pmj02bn need tmsnets.sequence)."""
+    """The names that work in this build: sequence and pmj02bn need tmsnets.sequence, and sequence and
+    sequence-full their shipped sets (2^16 points, sets 0 and 1) in the data folder."""
     names = []
     for n in POINT_SETS:
         if n in ("sequence", "sequence-full", "pmj02bn"):
             try:
-                seq = _sequence_module()
-                if n == "sequence-full" and not seq.available_sets(family="full"):
-                    continue  # no full-family sets in this data folder
+                if n in SEQUENCE_FAMILIES and not _sequence_sets_present(SEQUENCE_FAMILIES[n]):
+                    continue
+                _sequence_module()
             except ValueError:
                 continue
         names.append(n)

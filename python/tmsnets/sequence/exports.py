@@ -31,8 +31,14 @@ _WHAT = {"balanced": "with a large minimum distance in every prefix",
          "full": "whose full set keeps a large minimum distance (r >= 0.8), the prefixes less"}
 
 
-def c_header(stack: np.ndarray, name: str = "TMSNets02Samples", family: str = "balanced") -> str:
+DEFAULT_NAMES = {"balanced": "TMSNets02Samples", "full": "TMSNets02FullSamples"}  # so both headers can be included
+
+
+def c_header(stack: np.ndarray, name: str | None = None, family: str = "balanced") -> str:
     """The sets as a C header defining `static const uint32_t name[sets][points][2]`."""
+    if family not in _WHAT:
+        raise ValueError(f"unknown sequence family '{family}' ({', '.join(_WHAT)})")
+    name = DEFAULT_NAMES[family] if name is None else name
     if not _IDENT.match(name):
         raise ValueError(f"'{name}' is not a C identifier")
     s, n, _ = stack.shape
@@ -65,10 +71,11 @@ def parse_c_header(text: str) -> np.ndarray:
     return vals.astype(np.uint32).reshape(s, n, 2)
 
 
-def export(fmt: str, out=None, *, m: int = 16, name: str = "TMSNets02Samples", data_dir: Path | None = None,
+def export(fmt: str, out=None, *, m: int = 16, name: str | None = None, data_dir: Path | None = None,
            family: str = "balanced"):
     """Write every shipped set of 2^m points of `family` as `fmt` (c-header, npy, json) to `out` (a
-    path or a stream); with out=None return the text (bytes for npy)."""
+    path or a stream); with out=None return the text (bytes for npy). The C array is `name`, by default
+    TMSNets02Samples (balanced) or TMSNets02FullSamples (full)."""
     if fmt not in EXPORT_FORMATS:
         raise ValueError(f"unknown export format '{fmt}' ({', '.join(EXPORT_FORMATS)})")
     stack = shipped_stack(m, data_dir, family)
