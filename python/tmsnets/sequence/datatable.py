@@ -19,6 +19,7 @@ import numpy as np
 
 from .build import check, r_values
 from .order import order_net
+from .sets import FAMILIES, available_sets
 
 DATA = Path(__file__).resolve().parent / "data"
 BEGIN, END = "<!-- r_k table: written by python -m tmsnets.sequence.datatable -->", "<!-- end of table -->"
@@ -80,7 +81,7 @@ def main(argv=None) -> int:
     ap.add_argument("--run", action="append", default=[], help="a sequence build --json output")
     ap.add_argument("--reorder", action="store_true", help="put every set in its best prefix order, in place")
     a = ap.parse_args(argv)
-    paths = sorted(DATA.glob("m*-set*.npy")) + sorted(DATA.glob("full-m*-set*.npy"))
+    paths = [p for family in FAMILIES for _, _, p in available_sets(DATA, family)]  # the loader's own listing
     sets = measure(paths)
     old = json.loads((DATA / "sets.json").read_text()) if (DATA / "sets.json").exists() else {}
     # a file that --reorder rewrote still matches its run through the annealed chain kept in sets.json

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from .analysis import BITS
-from .sets import _label, available_sets, load_set
+from .sets import _family_prefix, _label, available_sets, load_set
 
 EXPORT_FORMATS = ("c-header", "npy", "json")
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -36,8 +36,7 @@ DEFAULT_NAMES = {"balanced": "TMSNets02Samples", "full": "TMSNets02FullSamples"}
 
 def c_header(stack: np.ndarray, name: str | None = None, family: str = "balanced") -> str:
     """The sets as a C header defining `static const uint32_t name[sets][points][2]`."""
-    if family not in _WHAT:
-        raise ValueError(f"unknown sequence family '{family}' ({', '.join(_WHAT)})")
+    _family_prefix(family)  # refuses an unknown family
     name = DEFAULT_NAMES[family] if name is None else name
     if not _IDENT.match(name):
         raise ValueError(f"'{name}' is not a C identifier")
