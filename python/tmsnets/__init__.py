@@ -10,9 +10,17 @@ from __future__ import annotations
 from .api import *  # noqa: F401,F403
 from .api import __all__ as _api_all
 from . import bounds, randomize, verify  # noqa: F401
-from .engine import TMSNetEngine  # noqa: F401
 from . import catalog  # noqa: F401
 from .sequence import analyze_sequence  # noqa: F401
 from .discrepancy import discrepancy  # noqa: F401
 
 __all__ = list(_api_all) + ["bounds", "randomize", "verify", "catalog", "TMSNetEngine", "analyze_sequence", "discrepancy"]
+
+
+def __getattr__(name):
+    # The scipy.stats.qmc engine is loaded on first use: scipy.stats costs ~0.7 s to import, and the
+    # command line and most of the library never need it.
+    if name == "TMSNetEngine":
+        from .engine import TMSNetEngine
+        return TMSNetEngine
+    raise AttributeError(f"module 'tmsnets' has no attribute {name!r}")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from tmsnets.paper import reproduce, tables
+from tmsnets.paper import tables
 
 from .common import progress
 
@@ -61,5 +61,7 @@ def paper(out_dir, max_m, no_experiment, no_render, quick):
     """Reproduce the paper's tables and figures (and the experiment behind its claim) into a folder."""
     if not 4 <= max_m <= 24:
         raise click.UsageError("--max-m must be in 4..24")
+    from tmsnets.paper import reproduce  # matplotlib: loaded only for this command
+
     reproduce.reproduce(Path(out_dir), max_m=max_m, progress=progress, experiment=not no_experiment,
                         render=not no_render, quick=quick)

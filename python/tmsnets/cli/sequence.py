@@ -11,7 +11,6 @@ import click
 from tmsnets.io import points as pointsio
 from tmsnets import catalog
 from tmsnets.sequence import BITS, EXPORT_FORMATS, analyze_sequence, best, export, read_sequence, short
-from tmsnets.sequence.order import order_net
 
 from .sequence_build import build as build_command
 
@@ -115,6 +114,8 @@ def order_cmd(m, input_, bits, fmt, as_json, output):
     else:
         bits = BITS if bits is None else bits
         pts, source = read_sequence(input_, bits), str(input_)
+    from tmsnets.sequence.order import order_net  # scipy.sparse: loaded only for this command
+
     o = order_net(pts, bits)
     r = [round(v, 6) for v in o.r]
     if output:
