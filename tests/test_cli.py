@@ -116,3 +116,11 @@ def test_singular_matrix_where_required(tmp_path):
     f = write(tmp_path, json.dumps({"m": 3, "matrices": [[1, 2, 4], [4, 4, 1]]}), "sing.json")
     r = json.loads(ok("analyze", "--matrices", f, "--json"))
     assert r["t"] > 0 and r["invertible"] == [True, False]
+
+
+def test_the_command_line_starts_without_scipy_stats_or_matplotlib():
+    # Every CLI call pays for what tmsnets.cli imports: those two cost ~1 s and only some commands need them.
+    code = ("import sys, tmsnets.cli; heavy = sorted(m for m in sys.modules "
+            "if m.split('.')[0] == 'matplotlib' or m.startswith('scipy.stats')); print(heavy)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert r.stdout.strip() == "[]"
