@@ -181,19 +181,19 @@ def test_dask_scheduler_and_two_workers_give_the_same_answer(tmp_path):
     procs = [subprocess.Popen([str(bindir / "dask"), "scheduler", "--host", "127.0.0.1", "--port", str(port),
                                "--no-dashboard"], env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
-        time.sleep(2)
         for _ in range(2):
             procs.append(subprocess.Popen([str(bindir / "dask"), "worker", addr, "--nthreads", "1", "--no-nanny",
                                            "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
                                           stderr=subprocess.DEVNULL))
-        time.sleep(3)
+        from distributed import Client
+        with Client(addr, timeout=60) as client:  # the workers retry until the scheduler is up
+            client.wait_for_workers(2, timeout=60)
         local = search("matrix", "--m", 6, "--floor", 40)
         dist = search("matrix", "--m", 6, "--floor", 40, "--dask", addr, "--batch", 16)
         assert (dist["d2"], dist["matrices"], dist["complete"]) == (local["d2"], local["matrices"], True)
     finally:
-        for p in procs:
+        for p in reversed(procs):  # workers first: a worker whose scheduler is gone waits to reconnect
             p.send_signal(signal.SIGTERM)
-        for p in procs:
             try:
                 p.wait(timeout=20)
             except subprocess.TimeoutExpired:
