@@ -52,6 +52,26 @@ def test_proofs_at_the_measured_targets():
     assert res.status == "sat" and res.points is not None and len(res.r) == 4
 
 
+def test_lazy_pairs_give_the_same_answers_as_every_pair():
+    # Lazy rounds add only the pairs the models violate: the same status as the whole encoding (a
+    # proof stays a proof, a construction reaches its target), with fewer pairs somewhere.
+    fewer = 0
+    for m, cells, r, construct in [(3, 5, "0.6", False), (3, 5, "0.85", False), (4, 5, "0.8", False),
+                                   (4, 6, "0.65", False), (5, 6, "0.7", False), (4, 6, "0.4", True),
+                                   (4, 6, "0.62", True), (5, 7, "0.45", True)]:
+        whole = sat.solve_sequence(m, r, cells, construct=construct)
+        lazy = sat.solve_sequence(m, r, cells, construct=construct, lazy=True)
+        assert lazy.status == whole.status and lazy.proved == whole.proved, (m, cells, r, construct)
+        assert whole.pairs == (whole.pairs[1], (1 << m) * ((1 << m) - 1) // 2)
+        assert lazy.pairs[0] <= lazy.pairs[1] == whole.pairs[1]
+        fewer += lazy.pairs[0] < lazy.pairs[1]
+        if lazy.status == "sat":
+            assert lazy.rounds >= 1 and analyze_sequence(lazy.points).is_sequence
+            if construct:
+                assert lazy.reaches and min(lazy.r) >= float(r)
+    assert fewer >= 3
+
+
 @settings(max_examples=10, deadline=None)
 @given(m=st.integers(3, 5), seed=st.integers(0, 2**32))
 def test_real_sequences_satisfy_the_clauses(m, seed):
@@ -163,6 +183,7 @@ def test_construct_writes_a_sequence_file(tmp_path):
     (["--m", "4", "--r", "0.5", "--cells", "3"], "the cell depth must be in"),
     (["--m", "4", "--r", "0.5", "--seconds", "-1"], "--seconds must be positive"),
     (["--m", "4", "--r", "0.5", "--construct", "--proof", "p.drat"], "--proof is for proofs"),
+    (["--m", "4", "--r", "0.5", "--lazy", "--proof", "p.drat"], "not with --lazy"),
 ])
 def test_bad_input(args, msg):
     res = CliRunner().invoke(cli, ["sequence", "sat", "--no-progress", *args])

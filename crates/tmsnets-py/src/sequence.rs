@@ -73,11 +73,44 @@ pub struct PySequenceCnf {
 #[pymethods]
 impl PySequenceCnf {
     #[new]
-    #[pyo3(signature = (m, target, cells, construct=false))]
-    fn new(py: Python<'_>, m: u32, target: &str, cells: u32, construct: bool) -> PyResult<Self> {
+    #[pyo3(signature = (m, target, cells, construct=false, lazy=false))]
+    fn new(py: Python<'_>, m: u32, target: &str, cells: u32, construct: bool, lazy: bool) -> PyResult<Self> {
         let reading = if construct { Reading::Nearest } else { Reading::Farthest };
-        let inner = py.detach(|| SequenceCnf::new(m, target, cells, reading)).map_err(err)?;
+        let build = if lazy { SequenceCnf::lazy } else { SequenceCnf::new };
+        let inner = py.detach(|| build(m, target, cells, reading)).map_err(err)?;
         Ok(PySequenceCnf { inner })
+    }
+
+    /// (pairs whose clauses are in, all pairs).
+    #[getter]
+    fn pairs(&self) -> (usize, usize) {
+        self.inner.pairs()
+    }
+
+    /// Add the clauses of these pairs (i < j); those already in are skipped.
+    fn add_pairs(&mut self, py: Python<'_>, pairs: Vec<(u32, u32)>) -> PyResult<()> {
+        let n = 1u32 << self.inner.m;
+        if let Some(&(i, j)) = pairs.iter().find(|&&(i, j)| !(i < j && j < n)) {
+            return Err(PyValueError::new_err(format!("a pair needs i < j < {n}, got ({i}, {j})")));
+        }
+        py.detach(|| pairs.iter().for_each(|&(i, j)| self.inner.add_pair(i, j)));
+        Ok(())
+    }
+
+    /// The pairs whose clauses these flip literals violate (every pair, in or not).
+    fn violated_pairs(&self, py: Python<'_>, flips: Vec<i32>) -> PyResult<Vec<(u32, u32)>> {
+        py.detach(|| self.inner.violated_pairs(&flips)).map_err(err)
+    }
+
+    /// The clause literals from this offset on (each clause ending with 0), as int32.
+    fn clauses_from<'py>(&self, py: Python<'py>, offset: usize) -> Bound<'py, PyArray1<i32>> {
+        PyArray1::from_slice(py, &self.inner.clauses[offset.min(self.inner.clauses.len())..])
+    }
+
+    /// Length of the clause literal array (the offset of the next clause).
+    #[getter]
+    fn nliterals(&self) -> usize {
+        self.inner.clauses.len()
     }
 
     #[getter]

@@ -196,6 +196,8 @@ def bound_cmd(m, target, cells, depth, batch, threads, checkpoint, resume, dask,
 @click.option("--construct", is_flag=True,
               help="look for a sequence (cells read by their nearest points) instead of a proof (their farthest)")
 @click.option("--seconds", type=float, default=None, help="stop the solver after this long (the answer is then unknown)")
+@click.option("--lazy", is_flag=True,
+              help="add each pair's clauses only once a model violates it (same answer, far less memory at deep cells)")
 @click.option("--cnf", "cnf_path", type=click.Path(dir_okay=False), default=None,
               help="also write the clauses here (DIMACS), for any other solver")
 @click.option("--proof", "proof_path", type=click.Path(dir_okay=False), default=None,
@@ -204,7 +206,7 @@ def bound_cmd(m, target, cells, depth, batch, threads, checkpoint, resume, dask,
 @click.option("--json", "as_json", is_flag=True, help="print the result as one JSON object")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="write the result here (JSON; with a sequence found, its points as integers)")
-def sat_cmd(m, target, cells, construct, seconds, cnf_path, proof_path, no_progress, as_json, output):
+def sat_cmd(m, target, cells, construct, seconds, lazy, cnf_path, proof_path, no_progress, as_json, output):
     """Decide by SAT whether a (0,2)-sequence of 2^m points can have r_k >= R for every k = 1..m.
 
     The variables are the flips of an Owen scramble of Sobol' (every (0,2)-sequence is one, in
@@ -212,7 +214,8 @@ def sat_cmd(m, target, cells, construct, seconds, cnf_path, proof_path, no_progr
     too close for the smallest prefix holding both, reading each point's cell of side 2^-cells.
     Without --construct, cells are read by their farthest points, so "unsatisfiable" proves that no
     sequence of 2^m points or more reaches R. With --construct, by their nearest points, so a model
-    is a real sequence that reaches R (re-measured exactly). CaDiCaL is deterministic: the same
+    is a real sequence that reaches R (re-measured exactly). With --lazy, pairs join the clauses
+    only when a model violates them, round after round, until none does or no model is left. CaDiCaL is deterministic: the same
     input gives the same answer; a solve cannot be resumed, --seconds bounds it."""
     from tmsnets.search import sat
 
@@ -224,10 +227,12 @@ def sat_cmd(m, target, cells, construct, seconds, cnf_path, proof_path, no_progr
         raise click.UsageError(f"--seconds must be positive, got {seconds}")
     if proof_path and construct:
         raise click.UsageError("--proof is for proofs: not with --construct")
+    if proof_path and lazy:
+        raise click.UsageError("--proof is written for the whole encoding: not with --lazy")
     cells = m + 3 if cells is None else cells
     try:
         res = sat.solve_sequence(m, str(target), cells, construct=construct, seconds=seconds,
-                                 progress=not no_progress, cnf_path=cnf_path, proof_path=proof_path)
+                                 progress=not no_progress, cnf_path=cnf_path, proof_path=proof_path, lazy=lazy)
     except sat.Interrupted as e:
         click.echo(f"tmsnets: {e}", err=True)
         sys.exit(130)

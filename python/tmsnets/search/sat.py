@@ -44,6 +44,9 @@ class SatResult:
     r: list[float] = field(default_factory=list)  # r_k, k = 1..m, of those points
     reaches: bool | None = None  # every r_k >= target, decided exactly
     solve_seconds: float = 0.0  # of `seconds`, the time in the solver (the rest builds and loads the clauses)
+    lazy: bool = False  # pairs added as the models violated them (solve_sequence)
+    pairs: tuple[int, int] = (0, 0)  # pairs whose clauses were in, of all pairs
+    rounds: int = 0  # lazy: how many times violated pairs were added
 
     @property
     def proved(self) -> bool:
@@ -54,7 +57,8 @@ class SatResult:
         d = {"m": self.m, "target": self.target, "cells": self.cells, "construct": self.construct,
              "status": self.status, "proved": self.proved, "seconds": round(self.seconds, 3),
              "solve_seconds": round(self.solve_seconds, 3),
-             "nvars": self.nvars, "nclauses": self.nclauses, "solver": SOLVER}
+             "nvars": self.nvars, "nclauses": self.nclauses, "solver": SOLVER, "lazy": self.lazy,
+             "pairs": list(self.pairs), "rounds": self.rounds}
         if self.points is not None:
             d.update({"r": [round(v, 6) for v in self.r], "min_r": round(min(self.r), 6),
                       "reaches": self.reaches, "points": self.points.tolist()})
@@ -87,54 +91,88 @@ def write_dimacs(path, nvars: int, clauses: np.ndarray) -> None:
             start = e + 1
 
 
+def _solve(solver, deadline, progress, t0):
+    """One solve, in slices: True, False, or None when the deadline passed."""
+    # PySAT's CaDiCaL holds the GIL for a whole solve and has no interrupt(), so the solve runs in
+    # slices of a fixed number of conflicts (CaDiCaL keeps what it learned between them): the clock
+    # and Ctrl-C are looked at between slices, and the answer does not depend on the machine's speed.
+    last = time.perf_counter()
+    try:
+        while True:
+            if deadline is not None and time.perf_counter() >= deadline:
+                return None
+            solver.conf_budget(SLICE_CONFLICTS)
+            answer = solver.solve_limited()
+            if answer is not None:
+                return answer
+            now = time.perf_counter()
+            if progress and now - last >= 10:
+                print(f"sat: solving, {now - t0:.0f} s", file=sys.stderr, flush=True)
+                last = now
+    except KeyboardInterrupt:
+        raise Interrupted("stopped: the solver was interrupted, nothing is known (a solve cannot be resumed)") from None
+
+
 def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
                    seconds: float | None = None, progress: bool = False,
-                   cnf_path=None, proof_path=None) -> SatResult:
+                   cnf_path=None, proof_path=None, lazy: bool = False) -> SatResult:
     """Build the clauses and solve them (see the module docstring). Bad m, target or cells raise
     ValueError before any work; Ctrl-C raises Interrupted. `cnf_path` also writes the clauses
-    (DIMACS); `proof_path` writes CaDiCaL's DRAT proof of unsatisfiability, if it finds one."""
+    (DIMACS); `proof_path` writes CaDiCaL's DRAT proof of unsatisfiability, if it finds one.
+
+    `lazy` starts from no pair at all and adds, round by round, the clauses of the pairs the
+    solver's model violates (read exactly, as every clause would read it), solving again with what
+    was learned: unsatisfiable clauses are a subset of the whole encoding's, so still a proof, and
+    a model that violates no pair is a model of the whole encoding. It needs a fraction of the
+    memory when most pairs never come close. `cnf_path` then gets the clauses used, at the end."""
     from pysat.solvers import Solver
 
     from tmsnets.sequence import analyze_sequence
 
+    if proof_path and lazy:
+        raise ValueError("a DRAT proof is written for the whole encoding only, not with lazy")
     t0 = time.perf_counter()
-    cnf = _core.SequenceCnf(m, str(target), cells, construct)
-    clauses = cnf.clauses()
-    if cnf_path:
-        write_dimacs(cnf_path, cnf.nvars, clauses)
+    cnf = _core.SequenceCnf(m, str(target), cells, construct, lazy)
+    if cnf_path and not lazy:
+        write_dimacs(cnf_path, cnf.nvars, cnf.clauses())
     solver = Solver(name=SOLVER, with_proof=bool(proof_path))
     try:
-        nclauses = _load(solver, clauses)
-        del clauses  # the solver holds its own copy: at cells 10 this frees gigabytes for the search
+        nclauses, offset, rounds = 0, 0, 0
+
+        def load_new():
+            nonlocal nclauses, offset
+            new = cnf.clauses_from(offset)  # the solver keeps its own copy: at cells 10 gigabytes
+            offset += len(new)
+            nclauses += _load(solver, new)
+
+        load_new()
         if progress:
-            print(f"sat: {cnf.nvars} variables, {nclauses} clauses ({time.perf_counter() - t0:.1f} s to build)",
-                  file=sys.stderr, flush=True)
-        # PySAT's CaDiCaL holds the GIL for a whole solve and has no interrupt(), so the solve runs in
-        # slices of a fixed number of conflicts (CaDiCaL keeps what it learned between them): the clock
-        # and Ctrl-C are looked at between slices, and the answer does not depend on the machine's speed.
+            print(f"sat: {cnf.nvars} variables, {nclauses} clauses, {cnf.pairs[0]} of {cnf.pairs[1]} pairs "
+                  f"({time.perf_counter() - t0:.1f} s to build)", file=sys.stderr, flush=True)
         solve_start = time.perf_counter()
         deadline = None if seconds is None else solve_start + seconds
-        last = solve_start
-        answer = None
-        try:
-            while answer is None:
-                if deadline is not None and time.perf_counter() >= deadline:
-                    break
-                solver.conf_budget(SLICE_CONFLICTS)
-                answer = solver.solve_limited()
-                now = time.perf_counter()
-                if progress and now - last >= 10:
-                    print(f"sat: solving, {now - t0:.0f} s", file=sys.stderr, flush=True)
-                    last = now
-        except KeyboardInterrupt:
-            raise Interrupted("stopped: the solver was interrupted, nothing is known (a solve cannot be resumed)") from None
+        while True:
+            answer = _solve(solver, deadline, progress, t0)
+            if answer is not True or not lazy:
+                break
+            bad = cnf.violated_pairs(solver.get_model()[: cnf.nflips])
+            if not bad:
+                break
+            cnf.add_pairs(bad)
+            load_new()
+            rounds += 1
+            if progress:
+                print(f"sat: round {rounds}: {len(bad)} pairs violated, now {cnf.pairs[0]} of {cnf.pairs[1]} "
+                      f"pairs, {nclauses} clauses, {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
         solve_seconds = time.perf_counter() - solve_start
+        if cnf_path and lazy:
+            write_dimacs(cnf_path, cnf.nvars, cnf.clauses())
         status = {True: "sat", False: "unsat", None: "unknown"}[answer]
         if proof_path and status == "unsat":
             with open(proof_path, "w") as f:
                 f.writelines(line + "\n" for line in solver.get_proof())
         result = SatResult(m, str(target), cells, construct, status, 0.0, cnf.nvars, nclauses,
-                           solve_seconds=solve_seconds)
+                           solve_seconds=solve_seconds, lazy=lazy, pairs=cnf.pairs, rounds=rounds)
         if status == "sat":
             model = solver.get_model()
             pts = cnf.realize(model[: cnf.nflips])

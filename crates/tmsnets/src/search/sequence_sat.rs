@@ -35,7 +35,9 @@ pub enum Reading {
 }
 
 /// The clauses for one (m, target, cell depth, reading), DIMACS style: variables 1..=nvars,
-/// every clause ends with 0.
+/// every clause ends with 0. Built whole by `new`, or pair by pair (`lazy`, then `add_pair` for the
+/// pairs a model violates): a subset of the clauses that is unsatisfiable is still a proof, and a
+/// model that violates no pair satisfies them all.
 pub struct SequenceCnf {
     pub m: u32,
     pub cells: u32,
@@ -46,6 +48,16 @@ pub struct SequenceCnf {
     digits: [Vec<u32>; 2],
     /// The flip variable of node (axis, depth, prefix).
     node_var: HashMap<(usize, u32, u32), i32>,
+    /// The variable fixed true (clauses drop its negation).
+    truth: i32,
+    /// "value of point j's digits from..D (complemented or not) ≤ v", keyed (axis, j, from, complement, v).
+    at_most: HashMap<(usize, u32, u32, bool, u64), i32>,
+    /// Per prefix level k (the smallest prefix holding a pair is that of its later point): the
+    /// corners (ax, by) of the forbidden region, cx ≤ ax and cy ≤ by meaning cx^2 + cy^2 < s_min.
+    corners: Vec<Vec<(u64, u64)>>,
+    /// Whether the clauses of pair (i, j), i < j, are in: index j (j - 1) / 2 + i.
+    added: Vec<bool>,
+    pairs_added: usize,
 }
 
 /// The smallest integer s (squared distance on the 2^D grid) with r_k0 ≥ num/den, in the exact
@@ -73,28 +85,177 @@ fn first_difference(a: u32, b: u32) -> u32 {
     (a ^ b).trailing_zeros()
 }
 
-struct Builder<'a> {
-    cnf: &'a mut SequenceCnf,
-    truth: i32,
-    /// "value of point j's digits from..D (complemented or not) ≤ v", keyed (axis, j, from, complement, v).
-    at_most: HashMap<(usize, u32, u32, bool, u64), i32>,
+fn pair_index(i: u32, j: u32) -> usize {
+    j as usize * (j as usize - 1) / 2 + i as usize
 }
 
-impl Builder<'_> {
+impl SequenceCnf {
+    /// Every clause: the flips, the symmetry and every pair.
+    pub fn new(m: u32, target: &str, cells: u32, reading: Reading) -> Result<Self> {
+        let mut cnf = Self::lazy(m, target, cells, reading)?;
+        for j in 0..1u32 << m {
+            for i in 0..j {
+                cnf.add_pair(i, j);
+            }
+        }
+        Ok(cnf)
+    }
+
+    /// The flip variables and the symmetry clauses only; pairs come with `add_pair`.
+    pub fn lazy(m: u32, target: &str, cells: u32, reading: Reading) -> Result<Self> {
+        if !(2..=MAX_M).contains(&m) {
+            bail!("m must be in 2..={MAX_M} for the sequence SAT encoding, got {m}");
+        }
+        if !(m..=MAX_CELLS).contains(&cells) {
+            bail!("the cell depth must be in m..={MAX_CELLS} (cells of side 2^-depth), got {cells}");
+        }
+        let (num, den) = parse_target(target)?;
+        let n = 1u32 << m;
+        let digits = [(0..n).collect::<Vec<u32>>(), (0..n).map(|j| sobol_y_digits(j, m)).collect()];
+        let mut node_var = HashMap::new();
+        let mut nvars = 0;
+        for (a, dig) in digits.iter().enumerate() {
+            for d in 0..cells {
+                let mut prefixes: Vec<u32> = dig.iter().map(|&u| u & ((1u32 << d) - 1)).collect();
+                prefixes.sort_unstable();
+                prefixes.dedup();
+                for p in prefixes {
+                    nvars += 1;
+                    node_var.insert((a, d, p), nvars);
+                }
+            }
+        }
+        let g = 1u64 << cells;
+        let half = g / 2;
+        let lowest = match reading {
+            Reading::Farthest => 2,
+            Reading::Nearest => 0,
+        };
+        let corners = (0..=m)
+            .map(|k0| {
+                let s_min = smallest_d2(k0, num, den, g);
+                let mut corners: Vec<(u64, u64)> = Vec::new();
+                let mut ax = lowest;
+                while ax <= half && ax * ax + lowest * lowest < s_min {
+                    let by = (s_min - ax * ax - 1).isqrt().min(half);
+                    match corners.last_mut() {
+                        Some(last) if last.1 == by => last.0 = ax,
+                        _ => corners.push((ax, by)),
+                    }
+                    ax += 1;
+                }
+                corners
+            })
+            .collect();
+        let npairs = n as usize * (n as usize - 1) / 2;
+        let mut cnf = SequenceCnf {
+            m,
+            cells,
+            reading,
+            nvars,
+            clauses: Vec::new(),
+            digits,
+            node_var,
+            truth: 0,
+            at_most: HashMap::new(),
+            corners,
+            added: vec![false; npairs],
+            pairs_added: 0,
+        };
+        cnf.truth = cnf.var();
+        cnf.clause(&[cnf.truth]);
+        // The torus translation by 1/2 and the digit complement keep every distance: the depth-0
+        // flip and the depth-1 flip of prefix 0 may be taken as 0 on each axis (as in sequence_bound).
+        for a in 0..2 {
+            let (v0, v1) = (cnf.node_var[&(a, 0, 0)], cnf.node_var[&(a, 1, 0)]);
+            cnf.clause(&[-v0]);
+            cnf.clause(&[-v1]);
+        }
+        Ok(cnf)
+    }
+
+    /// How many pairs have their clauses in, of how many.
+    pub fn pairs(&self) -> (usize, usize) {
+        (self.pairs_added, self.added.len())
+    }
+
+    /// A pair's distance on one axis is at most t: never more than half the circle (true); else
+    /// the cells are at most t - 1 (farthest reading) or t + 1 (nearest) apart.
+    fn cells_bound(&self, t: u64) -> Option<u64> {
+        let half = 1u64 << (self.cells - 1);
+        let far = match self.reading {
+            Reading::Farthest => t - 1, // t ≥ 2
+            Reading::Nearest => t + 1,
+        };
+        (t < half && far < half).then_some(far)
+    }
+
+    /// The clauses forbidding points i < j from being too close for the prefix of j.
+    pub fn add_pair(&mut self, i: u32, j: u32) {
+        let idx = pair_index(i, j);
+        if self.added[idx] {
+            return;
+        }
+        self.added[idx] = true;
+        self.pairs_added += 1;
+        let k0 = 32 - j.leading_zeros();
+        let corners = std::mem::take(&mut self.corners[k0 as usize]);
+        let (mut cx, mut cy) = (HashMap::new(), HashMap::new());
+        for &(ax, by) in &corners {
+            let px = match self.cells_bound(ax) {
+                Some(c) => self.apart_at_most(0, i, j, c, &mut cx),
+                None => self.truth,
+            };
+            let py = match self.cells_bound(by) {
+                Some(c) => self.apart_at_most(1, i, j, c, &mut cy),
+                None => self.truth,
+            };
+            self.clause(&[-px, -py]);
+        }
+        self.corners[k0 as usize] = corners;
+    }
+
+    /// The pairs whose clauses these flips violate (flip literals, as from a model), read with
+    /// the true values of the auxiliary variables: exactly what the full clause set forbids.
+    pub fn violated_pairs(&self, flips: &[i32]) -> Result<Vec<(u32, u32)>> {
+        let pts = self.realize(flips)?;
+        let d = self.cells;
+        let g = 1u64 << d;
+        let cell = |v: u32| (v >> (32 - d)) as u64;
+        let apart = |a: u32, b: u32| {
+            let t = (cell(a) + g - cell(b)) % g;
+            t.min(g - t)
+        };
+        let mut out = Vec::new();
+        for j in 1..pts.len() as u32 {
+            let corners = &self.corners[(32 - j.leading_zeros()) as usize];
+            for i in 0..j {
+                let (p, q) = (pts[i as usize], pts[j as usize]);
+                let (dx, dy) = (apart(p[0], q[0]), apart(p[1], q[1]));
+                let near = |t: u64, c: u64| self.cells_bound(t).is_none_or(|b| c <= b);
+                if corners.iter().any(|&(ax, by)| near(ax, dx) && near(by, dy)) {
+                    out.push((i, j));
+                }
+            }
+        }
+        Ok(out)
+    }
+
     fn var(&mut self) -> i32 {
-        self.cnf.nvars += 1;
-        self.cnf.nvars
+        self.nvars += 1;
+        self.nvars
     }
 
     fn clause(&mut self, lits: &[i32]) {
-        self.cnf.clauses.extend(lits.iter().copied().filter(|&l| l != -self.truth));
-        self.cnf.clauses.push(0);
+        let truth = self.truth;
+        self.clauses.extend(lits.iter().copied().filter(|&l| l != -truth));
+        self.clauses.push(0);
     }
 
     /// The literal "scrambled digit d of label j on axis a is 1".
     fn digit(&self, a: usize, j: u32, d: u32) -> i32 {
-        let u = self.cnf.digits[a][j as usize];
-        let v = self.cnf.node_var[&(a, d, u & ((1u32 << d) - 1))];
+        let u = self.digits[a][j as usize];
+        let v = self.node_var[&(a, d, u & ((1u32 << d) - 1))];
         if (u >> d) & 1 == 0 {
             v
         } else {
@@ -105,7 +266,7 @@ impl Builder<'_> {
     /// A variable implied by "the number read from digits from..D of point j (their complements
     /// with `complement`) is at most v": one clause per way of being below v + 1.
     fn at_most(&mut self, a: usize, j: u32, from: u32, complement: bool, v: u64) -> i32 {
-        let d = self.cnf.cells;
+        let d = self.cells;
         let nb = d - from;
         if v + 1 >= 1u64 << nb {
             return self.truth;
@@ -137,7 +298,7 @@ impl Builder<'_> {
         }
         let x = self.var();
         cache.insert(c, x);
-        let e = first_difference(self.cnf.digits[a][i as usize], self.cnf.digits[a][j as usize]);
+        let e = first_difference(self.digits[a][i as usize], self.digits[a][j as usize]);
         let s = self.digit(a, i, e);
         // s = 0: C_i + B_j + 1 ≤ c; s = 1: C_j + B_i + 1 ≤ c; both sums for e = 0.
         for (low, high, sign) in [(i, j, -s), (j, i, s)] {
@@ -152,85 +313,6 @@ impl Builder<'_> {
             }
         }
         x
-    }
-}
-
-impl SequenceCnf {
-    pub fn new(m: u32, target: &str, cells: u32, reading: Reading) -> Result<Self> {
-        if !(2..=MAX_M).contains(&m) {
-            bail!("m must be in 2..={MAX_M} for the sequence SAT encoding, got {m}");
-        }
-        if !(m..=MAX_CELLS).contains(&cells) {
-            bail!("the cell depth must be in m..={MAX_CELLS} (cells of side 2^-depth), got {cells}");
-        }
-        let (num, den) = parse_target(target)?;
-        let n = 1u32 << m;
-        let digits = [(0..n).collect::<Vec<u32>>(), (0..n).map(|j| sobol_y_digits(j, m)).collect()];
-        let mut node_var = HashMap::new();
-        let mut nvars = 0;
-        for (a, dig) in digits.iter().enumerate() {
-            for d in 0..cells {
-                let mut prefixes: Vec<u32> = dig.iter().map(|&u| u & ((1u32 << d) - 1)).collect();
-                prefixes.sort_unstable();
-                prefixes.dedup();
-                for p in prefixes {
-                    nvars += 1;
-                    node_var.insert((a, d, p), nvars);
-                }
-            }
-        }
-        let mut cnf = SequenceCnf { m, cells, reading, nvars, clauses: Vec::new(), digits, node_var };
-        let mut b = Builder { cnf: &mut cnf, truth: 0, at_most: HashMap::new() };
-        b.truth = b.var();
-        b.clause(&[b.truth]);
-        // The torus translation by 1/2 and the digit complement keep every distance: the depth-0
-        // flip and the depth-1 flip of prefix 0 may be taken as 0 on each axis (as in sequence_bound).
-        for a in 0..2 {
-            let (v0, v1) = (b.cnf.node_var[&(a, 0, 0)], b.cnf.node_var[&(a, 1, 0)]);
-            b.clause(&[-v0]);
-            b.clause(&[-v1]);
-        }
-        let g = 1u64 << cells;
-        let half = g / 2;
-        // A pair's distance on one axis, in cells, from how far apart its cells are (at least 1:
-        // different points of a net differ in their first m ≤ D digits on both axes).
-        let (lowest, shift): (u64, i64) = match reading {
-            Reading::Farthest => (2, -1),
-            Reading::Nearest => (0, 1),
-        };
-        for j in 0..n {
-            let s_min = smallest_d2(32 - j.leading_zeros(), num, den, g);
-            // Corners (ax, by) of the forbidden region: cx ≤ ax and cy ≤ by means cx^2 + cy^2 < s_min.
-            let mut corners: Vec<(u64, u64)> = Vec::new();
-            let mut ax = lowest;
-            while ax <= half && ax * ax + lowest * lowest < s_min {
-                let by = (s_min - ax * ax - 1).isqrt().min(half);
-                match corners.last_mut() {
-                    Some(last) if last.1 == by => last.0 = ax,
-                    _ => corners.push((ax, by)),
-                }
-                ax += 1;
-            }
-            for i in 0..j {
-                let (mut cx, mut cy) = (HashMap::new(), HashMap::new());
-                for &(ax, by) in &corners {
-                    // Distance ≤ t on an axis: never more than half the circle; otherwise the cells
-                    // are at most t + shift apart.
-                    let side = |axis: usize, t: u64, cache: &mut HashMap<u64, i32>, b: &mut Builder| {
-                        let far = (t as i64 + shift) as u64; // t ≥ lowest, so this is ≥ 1
-                        if t >= half || far >= half {
-                            b.truth
-                        } else {
-                            b.apart_at_most(axis, i, j, far, cache)
-                        }
-                    };
-                    let px = side(0, ax, &mut cx, &mut b);
-                    let py = side(1, by, &mut cy, &mut b);
-                    b.clause(&[-px, -py]);
-                }
-            }
-        }
-        Ok(cnf)
     }
 
     /// The flip variables, in (axis, depth, prefix) order: (axis, depth, prefix, variable).
@@ -475,6 +557,53 @@ mod tests {
                 assert!(cnf.admits(&lits), "m {m} r {target}");
             }
         }
+    }
+
+    /// The lazy build: all pairs added is the whole encoding, clause for clause; and the pairs a
+    /// set of flips violates are exactly what decides whether the whole encoding admits them, and
+    /// adding just those pairs' clauses rejects the flips.
+    #[test]
+    fn violated_pairs_decide_what_the_whole_encoding_decides() {
+        let mut rnd = xorshift(11);
+        let mut seen = [0usize; 2];
+        for (m, cells) in [(2u32, 4u32), (3, 4), (3, 5), (4, 5), (4, 6)] {
+            for target in ["0.1", "0.2", "0.3", "0.5", "0.7"] {
+                for reading in [Reading::Farthest, Reading::Nearest] {
+                    let full = SequenceCnf::new(m, target, cells, reading).unwrap();
+                    let mut all = SequenceCnf::lazy(m, target, cells, reading).unwrap();
+                    for j in 0..1u32 << m {
+                        for i in 0..j {
+                            all.add_pair(i, j);
+                        }
+                    }
+                    assert_eq!((all.nvars, &all.clauses), (full.nvars, &full.clauses));
+                    assert_eq!(all.pairs(), (full.pairs().1, full.pairs().1));
+                    for _ in 0..30 {
+                        let flips: Vec<i32> = full
+                            .nodes()
+                            .into_iter()
+                            .map(|(_, d, p, x)| if (d == 0 || (d == 1 && p == 0)) || rnd() & 1 == 0 { -x } else { x })
+                            .collect();
+                        let bad = full.violated_pairs(&flips).unwrap();
+                        assert_eq!(bad.is_empty(), full.admits(&flips), "m {m} cells {cells} r {target} {reading:?}");
+                        seen[bad.is_empty() as usize] += 1;
+                        let mut some = SequenceCnf::lazy(m, target, cells, reading).unwrap();
+                        assert!(some.admits(&flips));
+                        for &(i, j) in &bad {
+                            some.add_pair(i, j);
+                        }
+                        assert_eq!(some.admits(&flips), bad.is_empty());
+                        // One violated pair's clauses alone reject the flips.
+                        if let Some(&(i, j)) = bad.first() {
+                            let mut one = SequenceCnf::lazy(m, target, cells, reading).unwrap();
+                            one.add_pair(i, j);
+                            assert!(!one.admits(&flips));
+                        }
+                    }
+                }
+            }
+        }
+        assert!(seen[0] > 100 && seen[1] > 100, "{seen:?}");
     }
 
     #[test]
