@@ -6,8 +6,9 @@
 Both decide the same question on the same cells (is there a flip assignment whose every pair of
 cells, read by its farthest points, is far enough apart?): `tmsnets sequence bound` by branch and
 bound (one thread, a subprocess stopped after --bb-seconds; the time is its own, without the
-interpreter's start), `tmsnets sequence sat` by CaDiCaL (building the clauses included).
-Same answers are asserted where both finish; wall times, their ratio and the size of the clauses
+interpreter's start), `tmsnets sequence sat` by CaDiCaL (building the clauses included), and the
+same with `--lazy` (pairs added only when a model violates them: the pairs and clauses it needed).
+Same answers are asserted where they finish; wall times, their ratio and the size of the clauses
 are printed as a Markdown section (for BENCHMARKS.md). --long adds the proofs that take minutes.
 """
 from __future__ import annotations
@@ -50,8 +51,9 @@ def main() -> int:
     a = ap.parse_args()
     lines = [f"`python benches/bench_sequence_sat.py --bb-seconds {a.bb_seconds:g}{' --long' if a.long else ''}` on "
              f"{platform.machine()}, {os.cpu_count()} CPUs, load average {' '.join(f'{v:.2f}' for v in os.getloadavg())} at the start.", "",
-             "| points | r | cells | variables | clauses | SAT | SAT s | branch and bound | B&B s | B&B / SAT |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| points | r | cells | variables | clauses | SAT | SAT s | branch and bound | B&B s | B&B / SAT "
+             "| lazy: pairs | lazy: clauses | lazy s | lazy / SAT |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for m, r, cells in QUICK + (LONG if a.long else []):
         res = sat.solve_sequence(m, r, cells)
         answer = {"unsat": "proved", "sat": "not refuted"}.get(res.status, "unknown")
@@ -61,8 +63,11 @@ def main() -> int:
             assert proved == res.proved, (m, r, cells)
         bb = "not run" if skip_bb else (f"stopped at {a.bb_seconds:g} s" if proved is None else ("proved" if proved else "not refuted"))
         ratio = "" if skip_bb else (f"> {tb / res.seconds:.0f}×" if proved is None else f"{tb / res.seconds:.1f}×")
+        lazy = sat.solve_sequence(m, r, cells, lazy=True)
+        assert lazy.status == res.status, (m, r, cells)
         lines.append(f"| {2**m} | {r} | {cells} | {res.nvars} | {res.nclauses} | {answer} | {res.seconds:.2f} | {bb} | "
-                     f"{'' if skip_bb else f'{tb:.2f}'} | {ratio} |")
+                     f"{'' if skip_bb else f'{tb:.2f}'} | {ratio} | {lazy.pairs[0]} of {lazy.pairs[1]} | {lazy.nclauses} | "
+                     f"{lazy.seconds:.2f} | {lazy.seconds / res.seconds:.2f}× |")
         log(lines[-1])
     text = "\n".join(lines) + "\n"
     print(text)
