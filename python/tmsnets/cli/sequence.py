@@ -243,8 +243,9 @@ def sat_cmd(m, target, cells, construct, seconds, lazy, cnf_path, proof_path, no
         Path(output).write_text(json.dumps(result) + "\n")
     what = "a sequence (nearest points of the cells)" if construct else "the farthest points of the cells"
     if res.proved:
+        used = f" of {res.pairs[0]} of {res.pairs[1]} pairs" if lazy else ""
         summary = (f"proved: no (0,2)-sequence of 2^{m} points has r_k >= {target} for every k = 1..{m} "
-                   f"(cells 2^-{cells}, {res.nclauses} clauses, {res.seconds:.1f} s)")
+                   f"(cells 2^-{cells}, {res.nclauses} clauses{used}, {res.seconds:.1f} s)")
     elif res.status == "unsat":
         summary = (f"no sequence found at cells 2^-{cells}: the nearest points of the cells never all reach "
                    f"{target} (not a proof; deeper cells may find one) ({res.seconds:.1f} s)")

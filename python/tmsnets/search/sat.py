@@ -162,7 +162,7 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
             load_new()
             rounds += 1
             if progress:
-                print(f"sat: round {rounds}: {len(bad)} pairs violated, now {cnf.pairs[0]} of {cnf.pairs[1]} "
+                print(f"sat: round {rounds}: {len(bad)} pair{'s' if len(bad) != 1 else ''} violated, now {cnf.pairs[0]} of {cnf.pairs[1]} "
                       f"pairs, {nclauses} clauses, {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
         solve_seconds = time.perf_counter() - solve_start
         if cnf_path and lazy:
