@@ -67,6 +67,9 @@ def test_lazy_pairs_give_the_same_answers_as_every_pair():
         fewer += lazy.pairs[0] < lazy.pairs[1]
         if lazy.status == "sat":
             assert lazy.rounds >= 1 and analyze_sequence(lazy.points).is_sequence
+            # The last model violates no pair: the whole encoding admits its flips.
+            full = _core.SequenceCnf(m, r, cells, construct)
+            assert full.admits(full.literals_of(lazy.points))
             if construct:
                 assert lazy.reaches and min(lazy.r) >= float(r)
     assert fewer >= 3

@@ -578,7 +578,7 @@ mod tests {
                     }
                     assert_eq!((all.nvars, &all.clauses), (full.nvars, &full.clauses));
                     assert_eq!(all.pairs(), (full.pairs().1, full.pairs().1));
-                    for _ in 0..30 {
+                    for trial in 0..30 {
                         let flips: Vec<i32> = full
                             .nodes()
                             .into_iter()
@@ -593,17 +593,33 @@ mod tests {
                             some.add_pair(i, j);
                         }
                         assert_eq!(some.admits(&flips), bad.is_empty());
-                        // One violated pair's clauses alone reject the flips.
-                        if let Some(&(i, j)) = bad.first() {
-                            let mut one = SequenceCnf::lazy(m, target, cells, reading).unwrap();
-                            one.add_pair(i, j);
-                            assert!(!one.admits(&flips));
+                        // Pair by pair: its clauses alone reject the flips exactly when it is listed.
+                        if m <= 3 || trial < 4 {
+                            for j in 0..1u32 << m {
+                                for i in 0..j {
+                                    let mut one = SequenceCnf::lazy(m, target, cells, reading).unwrap();
+                                    one.add_pair(i, j);
+                                    assert_eq!(one.admits(&flips), !bad.contains(&(i, j)), "pair ({i}, {j})");
+                                }
+                            }
                         }
                     }
                 }
             }
         }
         assert!(seen[0] > 100 && seen[1] > 100, "{seen:?}");
+    }
+
+    /// The whole encoding is the one the proofs were made with: its sizes as the earlier build
+    /// (before clauses could be added pair by pair) counted them (BENCHMARKS.md, 2026-12-21).
+    #[test]
+    fn the_whole_encoding_is_unchanged() {
+        for (m, target, cells, nvars, nclauses) in
+            [(4u32, "0.8", 5u32, 2583, 15250usize), (4, "0.75", 7, 10575, 225286), (5, "0.7", 6, 10803, 103996), (6, "0.7", 6, 22355, 178764)]
+        {
+            let cnf = SequenceCnf::new(m, target, cells, Reading::Farthest).unwrap();
+            assert_eq!((cnf.nvars, cnf.clauses.iter().filter(|&&l| l == 0).count()), (nvars, nclauses), "m {m} r {target} cells {cells}");
+        }
     }
 
     #[test]
