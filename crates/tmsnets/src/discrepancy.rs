@@ -390,8 +390,8 @@ impl<const W: usize, const W2: usize> Fast<W, W2> {
     /// The point's tensor φ1[active] ⊗ φ2 ⊗ φ3 in fixed point (last coordinate fastest).
     fn leaf(&self, p: usize) -> [i128; W] {
         let mut f = [[Dd::ZERO; 3]; 3];
-        for k in 0..self.s {
-            f[k] = self.method.features(self.cols[k][p]);
+        for (fk, col) in f.iter_mut().zip(&self.cols[..self.s]) {
+            *fk = self.method.features(col[p]);
         }
         let mut t = [0i128; W];
         for (idx, v) in t.iter_mut().enumerate() {
@@ -406,6 +406,7 @@ impl<const W: usize, const W2: usize> Fast<W, W2> {
     }
 
     /// Per coordinate of point p: P = Cφ (partner ≤), Q = Cᵀφ (partner >), D = P − Q.
+    #[allow(clippy::needless_range_loop)] // the indices are the matrix entries' (a, b)
     fn pqd(&self, k: usize, p: usize) -> [[Dd; 3]; 3] {
         let f = self.method.features(self.cols[k][p]);
         let times = |v: Dd, c: f64| if c == 1.0 { v } else if c == -1.0 { -v } else { v.mul_f64(c) };
@@ -468,6 +469,7 @@ impl<const W: usize, const W2: usize> Fast<W, W2> {
     }
 
     /// Σ_p f(p, Σ_{i<p} leaves[i]) in fixed chunks (in parallel, the same result for any threads).
+    #[allow(clippy::needless_range_loop)] // p is the point's rank, the chunk's range
     fn with_prefix(&self, leaves: &[[i128; W]], f: impl Fn(usize, &[i128; W]) -> Dd + Sync) -> Dd {
         const CHUNK: usize = 2048;
         let chunks = self.n.div_ceil(CHUNK);
@@ -533,6 +535,7 @@ impl<const W: usize, const W2: usize> Fast<W, W2> {
 
     /// s = 3, one pass in coordinate-1 order: the terms T = ∅ (running sum) and T = {2}, {3} (a
     /// Fenwick tree over that coordinate's ranks), contracted on the fly (no per-point storage).
+    #[allow(clippy::needless_range_loop)] // p is the point's rank in the sweep
     fn sweep(&self, leaves: &[[i128; W]]) -> Dd {
         let n = self.n;
         let mut trees: Vec<Vec<[i128; W]>> = (1..self.s).map(|_| vec![[0i128; W]; n + 1]).collect();
@@ -610,6 +613,7 @@ const PAR_LEN: usize = 1 << 13;
 const PAR_LEN: usize = 64; // exercise the parallel branch on small inputs
 const BASE_LEN: usize = 16;
 
+#[allow(clippy::needless_range_loop)] // i < j are ranks within the block
 fn dominance_rec<const W: usize>(
     leaves: &[[i128; W]],
     k2: &[u32],

@@ -232,8 +232,8 @@ impl Grid {
 
     fn coords(&self, cell: usize) -> [i64; 3] {
         let mut c = [0i64; 3];
-        for a in 0..self.s {
-            c[a] = ((cell >> (self.b as usize * (self.s - 1 - a))) as i64) & (self.g - 1);
+        for (a, ca) in c.iter_mut().enumerate().take(self.s) {
+            *ca = ((cell >> (self.b as usize * (self.s - 1 - a))) as i64) & (self.g - 1);
         }
         c
     }

@@ -409,8 +409,8 @@ impl Chain {
     fn rebuild_tables(&mut self) {
         let m = self.m;
         for (i, p) in self.pts.iter().enumerate() {
-            for c in 0..2 {
-                self.order[c][(p[c] >> (32 - m)) as usize] = i as u32;
+            for (order, &v) in self.order.iter_mut().zip(p) {
+                order[(v >> (32 - m)) as usize] = i as u32;
             }
         }
         for k in 1..=self.to {
