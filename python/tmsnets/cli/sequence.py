@@ -198,6 +198,9 @@ def bound_cmd(m, target, cells, depth, batch, threads, checkpoint, resume, dask,
 @click.option("--seconds", type=float, default=None, help="stop the solver after this long (the answer is then unknown)")
 @click.option("--lazy", is_flag=True,
               help="add each pair's clauses only once a model violates it (same answer, far less memory at deep cells)")
+@click.option("--checkpoint", type=click.Path(dir_okay=False), default=None,
+              help="with --lazy: keep the pairs added so far here (JSON, after every round)")
+@click.option("--resume", is_flag=True, help="with --lazy: start from the pairs in --checkpoint")
 @click.option("--cnf", "cnf_path", type=click.Path(dir_okay=False), default=None,
               help="also write the clauses here (DIMACS), for any other solver")
 @click.option("--proof", "proof_path", type=click.Path(dir_okay=False), default=None,
@@ -206,7 +209,8 @@ def bound_cmd(m, target, cells, depth, batch, threads, checkpoint, resume, dask,
 @click.option("--json", "as_json", is_flag=True, help="print the result as one JSON object")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
               help="write the result here (JSON; with a sequence found, its points as integers)")
-def sat_cmd(m, target, cells, construct, seconds, lazy, cnf_path, proof_path, no_progress, as_json, output):
+def sat_cmd(m, target, cells, construct, seconds, lazy, checkpoint, resume, cnf_path, proof_path, no_progress, as_json,
+            output):
     """Decide by SAT whether a (0,2)-sequence of 2^m points can have r_k >= R for every k = 1..m.
 
     The variables are the flips of an Owen scramble of Sobol' (every (0,2)-sequence is one, in
@@ -215,8 +219,10 @@ def sat_cmd(m, target, cells, construct, seconds, lazy, cnf_path, proof_path, no
     Without --construct, cells are read by their farthest points, so "unsatisfiable" proves that no
     sequence of 2^m points or more reaches R. With --construct, by their nearest points, so a model
     is a real sequence that reaches R (re-measured exactly). With --lazy, pairs join the clauses
-    only when a model violates them, round after round, until none does or no model is left. CaDiCaL is deterministic: the same
-    input gives the same answer; a solve cannot be resumed, --seconds bounds it."""
+    only when a model violates them, round after round, until none does or no model is left; its
+    --checkpoint keeps those pairs, and --resume starts from them (the solver's learning is lost).
+    CaDiCaL is deterministic: the same input gives the same answer; a whole solve cannot be
+    resumed, --seconds bounds it."""
     from tmsnets.search import sat
 
     from .common import command_line, emit_result
@@ -229,10 +235,15 @@ def sat_cmd(m, target, cells, construct, seconds, lazy, cnf_path, proof_path, no
         raise click.UsageError("--proof is for proofs: not with --construct")
     if proof_path and lazy:
         raise click.UsageError("--proof is written for the whole encoding: not with --lazy")
+    if (checkpoint or resume) and not lazy:
+        raise click.UsageError("--checkpoint and --resume keep the pairs of a --lazy solve: add --lazy")
+    if resume and not checkpoint:
+        raise click.UsageError("--resume needs --checkpoint FILE")
     cells = m + 3 if cells is None else cells
     try:
         res = sat.solve_sequence(m, str(target), cells, construct=construct, seconds=seconds,
-                                 progress=not no_progress, cnf_path=cnf_path, proof_path=proof_path, lazy=lazy)
+                                 progress=not no_progress, cnf_path=cnf_path, proof_path=proof_path, lazy=lazy,
+                                 checkpoint=checkpoint, resume=resume)
     except sat.Interrupted as e:
         click.echo(f"tmsnets: {e}", err=True)
         sys.exit(130)

@@ -7,15 +7,18 @@ labelling) solved by CaDiCaL through PySAT.
 - A construction (`construct`, cells read by their nearest points): a model is a real sequence;
   its points are placed at their cell centres and every r_k is recomputed exactly here.
 
-CaDiCaL is deterministic, so the same input gives the same answer on any machine. A solve has no
-checkpoint to resume from (its learned clauses are not saved); `seconds` bounds it instead, and
-Ctrl-C stops it cleanly.
+CaDiCaL is deterministic, so the same input gives the same answer on any machine. A whole solve
+has no checkpoint to resume from (its learned clauses are not saved); `seconds` bounds it instead,
+and Ctrl-C stops it cleanly. A lazy solve checkpoints the pairs it has added, and resumes from them.
 """
 from __future__ import annotations
 
+import json
+import os
 import sys
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -113,9 +116,54 @@ def _solve(solver, deadline, progress, t0):
         raise Interrupted("stopped: the solver was interrupted, nothing is known (a solve cannot be resumed)") from None
 
 
+def _read_checkpoint(path, question: dict) -> tuple[list[list[int]], int]:
+    """The pairs a lazy solve of the same question had added (ValueError for any other file)."""
+    try:
+        saved = json.loads(Path(path).read_text())
+    except (OSError, ValueError) as e:
+        raise ValueError(f"cannot resume from {path}: {e}") from None
+    if not isinstance(saved, dict) or {k: saved.get(k) for k in question} != question:
+        raise ValueError(f"{path} is the checkpoint of another question (m, r, cells, construct), not this one")
+    pairs = saved.get("pairs")
+    n = 1 << question["m"]
+    if not isinstance(pairs, list) or not all(isinstance(p, list) and len(p) == 2 and
+                                              all(type(v) is int for v in p) and 0 <= p[0] < p[1] < n for p in pairs):
+        raise ValueError(f"{path}: its pairs are not pairs i < j < {n}")
+    rounds = saved.get("rounds", 0)
+    return pairs, rounds if type(rounds) is int else 0
+
+
+def _write_checkpoint(path, state: dict) -> None:
+    tmp = Path(f"{path}.tmp")
+    tmp.write_text(json.dumps(state) + "\n")
+    os.replace(tmp, path)  # a checkpoint is whole or absent, even if the process dies mid-write
+
+
+def _rounds(solver, cnf, lazy, deadline, progress, t0, load_new, rounds, checkpoint, question, added):
+    """Solve; with lazy, add the violated pairs and solve again until none is. (answer, rounds)."""
+    while True:
+        answer = _solve(solver, deadline, progress, t0)
+        if answer is not True or not lazy:
+            return answer, rounds
+        bad = cnf.violated_pairs(solver.get_model()[: cnf.nflips])
+        if not bad:
+            return answer, rounds
+        cnf.add_pairs(bad)
+        nclauses = load_new()
+        rounds += 1
+        if checkpoint:
+            added.extend([i, j] for i, j in bad)
+            _write_checkpoint(checkpoint, {**question, "rounds": rounds, "pairs": added})
+        if progress:
+            print(f"sat: round {rounds}: {len(bad)} pair{'s' if len(bad) != 1 else ''} violated, now {cnf.pairs[0]} "
+                  f"of {cnf.pairs[1]} pairs, {nclauses} clauses, {time.perf_counter() - t0:.0f} s",
+                  file=sys.stderr, flush=True)
+
+
 def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
                    seconds: float | None = None, progress: bool = False,
-                   cnf_path=None, proof_path=None, lazy: bool = False) -> SatResult:
+                   cnf_path=None, proof_path=None, lazy: bool = False, checkpoint=None,
+                   resume: bool = False) -> SatResult:
     """Build the clauses and solve them (see the module docstring). Bad m, target or cells raise
     ValueError before any work; Ctrl-C raises Interrupted. `cnf_path` also writes the clauses
     (DIMACS); `proof_path` writes CaDiCaL's DRAT proof of unsatisfiability, if it finds one.
@@ -124,26 +172,42 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
     solver's model violates (read exactly, as every clause would read it), solving again with what
     was learned: unsatisfiable clauses are a subset of the whole encoding's, so still a proof, and
     a model that violates no pair is a model of the whole encoding. It needs a fraction of the
-    memory when most pairs never come close. `cnf_path` then gets the clauses used, at the end."""
+    memory when most pairs never come close. `cnf_path` then gets the clauses used, at the end.
+
+    With lazy, `checkpoint` (a JSON file) gets the pairs added so far after every round, and
+    `resume` starts from them: a stopped or timed-out solve resumes without finding those pairs
+    again (what the solver learned is not kept: CaDiCaL cannot save it)."""
     from pysat.solvers import Solver
 
     from tmsnets.sequence import analyze_sequence
 
     if proof_path and lazy:
         raise ValueError("a DRAT proof is written for the whole encoding only, not with lazy")
+    if (checkpoint or resume) and not lazy:
+        raise ValueError("a checkpoint keeps the pairs of a lazy solve: use it with lazy")
+    if resume and not checkpoint:
+        raise ValueError("resume needs the checkpoint to resume from")
+    question = {"m": m, "target": str(target), "cells": cells, "construct": construct}
+    added: list[list[int]] = []
+    rounds = 0
+    if resume:
+        added, rounds = _read_checkpoint(checkpoint, question)
     t0 = time.perf_counter()
     cnf = _core.SequenceCnf(m, str(target), cells, construct, lazy)
+    if added:
+        cnf.add_pairs([tuple(p) for p in added])
     if cnf_path and not lazy:
         write_dimacs(cnf_path, cnf.nvars, cnf.clauses())
     solver = Solver(name=SOLVER, with_proof=bool(proof_path))
     try:
-        nclauses, offset, rounds = 0, 0, 0
+        nclauses, offset = 0, 0
 
         def load_new():
             nonlocal nclauses, offset
             new = cnf.clauses_from(offset)  # the solver keeps its own copy: at cells 10 gigabytes
             offset += len(new)
             nclauses += _load(solver, new)
+            return nclauses
 
         load_new()
         if progress:
@@ -151,19 +215,18 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
                   f"({time.perf_counter() - t0:.1f} s to build)", file=sys.stderr, flush=True)
         solve_start = time.perf_counter()
         deadline = None if seconds is None else solve_start + seconds
-        while True:
-            answer = _solve(solver, deadline, progress, t0)
-            if answer is not True or not lazy:
-                break
-            bad = cnf.violated_pairs(solver.get_model()[: cnf.nflips])
-            if not bad:
-                break
-            cnf.add_pairs(bad)
-            load_new()
-            rounds += 1
-            if progress:
-                print(f"sat: round {rounds}: {len(bad)} pair{'s' if len(bad) != 1 else ''} violated, now {cnf.pairs[0]} of {cnf.pairs[1]} "
-                      f"pairs, {nclauses} clauses, {time.perf_counter() - t0:.0f} s", file=sys.stderr, flush=True)
+        try:
+            answer = _rounds(solver, cnf, lazy, deadline, progress, t0, load_new, rounds, checkpoint, question, added)
+        except (Interrupted, KeyboardInterrupt):
+            if checkpoint:
+                try:  # what the file holds (a round's pairs may have been added but not yet written)
+                    kept = len(_read_checkpoint(checkpoint, question)[0])
+                except ValueError:
+                    kept = 0
+                raise Interrupted(f"stopped: nothing is known yet; {kept} pairs are kept in {checkpoint} "
+                                  "(resume with --resume)") from None
+            raise Interrupted("stopped: the solver was interrupted, nothing is known (a solve cannot be resumed)") from None
+        answer, rounds = answer
         solve_seconds = time.perf_counter() - solve_start
         if cnf_path and lazy:
             write_dimacs(cnf_path, cnf.nvars, cnf.clauses())
