@@ -206,27 +206,27 @@ def test_seconds_bound_a_solve_that_takes_longer():
 
 def test_lazy_checkpoint_keeps_the_pairs_and_resume_starts_from_them(tmp_path):
     ck = tmp_path / "ck.json"
-    first = sat.solve_sequence(6, "0.6", 8, lazy=True, checkpoint=ck)
+    first = sat.solve_sequence(6, "0.65", 7, lazy=True, checkpoint=ck)
     saved = json.loads(ck.read_text())
     assert first.proved and saved["rounds"] == first.rounds >= 2
-    assert {k: saved[k] for k in ("m", "target", "cells", "construct")} == {"m": 6, "target": "0.6", "cells": 8, "construct": False}
+    assert {k: saved[k] for k in ("m", "target", "cells", "construct")} == {"m": 6, "target": "0.65", "cells": 7, "construct": False}
     assert len(saved["pairs"]) == first.pairs[0] and len({tuple(p) for p in saved["pairs"]}) == first.pairs[0]
     # A run stopped after a few rounds (here: one that kept only its first two rounds' pairs) resumes
     # from them: the same answer, those pairs not found again.
     partial = dict(saved, rounds=2, pairs=saved["pairs"][:40])
     ck.write_text(json.dumps(partial))
-    again = sat.solve_sequence(6, "0.6", 8, lazy=True, checkpoint=ck, resume=True)
+    again = sat.solve_sequence(6, "0.65", 7, lazy=True, checkpoint=ck, resume=True)
     assert again.proved and again.rounds >= 2
     final = [tuple(p) for p in json.loads(ck.read_text())["pairs"]]
     assert final[:40] == [tuple(p) for p in partial["pairs"]] and len(set(final)) == len(final) == again.pairs[0]
     # Refused: another question, a broken file, a checkpoint without lazy, resume without a checkpoint.
     with pytest.raises(ValueError, match="another question"):
-        sat.solve_sequence(6, "0.65", 8, lazy=True, checkpoint=ck, resume=True)
+        sat.solve_sequence(6, "0.7", 7, lazy=True, checkpoint=ck, resume=True)
     (tmp_path / "bad.json").write_text(json.dumps(dict(partial, pairs=[[3, 2]])))
     with pytest.raises(ValueError, match="not pairs"):
-        sat.solve_sequence(6, "0.6", 8, lazy=True, checkpoint=tmp_path / "bad.json", resume=True)
+        sat.solve_sequence(6, "0.65", 7, lazy=True, checkpoint=tmp_path / "bad.json", resume=True)
     with pytest.raises(ValueError, match="with lazy"):
-        sat.solve_sequence(6, "0.6", 8, checkpoint=ck)
+        sat.solve_sequence(6, "0.65", 7, checkpoint=ck)
     res = CliRunner().invoke(cli, ["sequence", "sat", "--m", "4", "--r", "0.5", "--lazy", "--resume"])
     assert res.exit_code == 2 and "--resume needs --checkpoint" in res.output
     res = CliRunner().invoke(cli, ["sequence", "sat", "--m", "4", "--r", "0.5", "--checkpoint", str(ck)])
@@ -255,3 +255,22 @@ def test_ctrl_c_keeps_the_lazy_pairs_and_resume_loads_them(tmp_path):
     r = subprocess.run(cmd + ["--resume", "--seconds", "0.5"], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert f"clauses, {kept} of 8128 pairs" in r.stderr.splitlines()[0] or f", {kept} of" in r.stderr, r.stderr
+
+
+def test_ctrl_c_stops_a_whole_solve_cleanly(tmp_path):
+    # Repeatedly, at different moments: Ctrl-C never leaves a traceback, a hang or a crash (PySAT's own
+    # handler would longjmp out of CaDiCaL; the slices run off the main thread to avoid it).
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    for delay in (1.0, 1.7, 2.4):
+        p = subprocess.Popen([sys.executable, "-m", "tmsnets", "sequence", "sat", "--m", "6", "--r", "0.6", "--cells", "8"],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        time.sleep(delay)
+        if p.poll() is not None:
+            continue
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+        assert p.returncode == 130 and "Traceback" not in err and err.strip().splitlines()[-1].startswith("tmsnets:"), err

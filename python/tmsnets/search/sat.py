@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -94,6 +95,34 @@ def write_dimacs(path, nvars: int, clauses: np.ndarray) -> None:
             start = e + 1
 
 
+def _slice(solver):
+    """One slice of SLICE_CONFLICTS conflicts, run off the main thread so that Ctrl-C waits for it."""
+    # Called from the main thread, PySAT swaps in its own SIGINT handler for the call, which longjmps
+    # out of CaDiCaL (from whichever thread gets the signal) and leaves the solver broken: later calls
+    # or its deletion hang or crash. Called from another thread it leaves signals alone, so Python's
+    # handler raises KeyboardInterrupt here in the main thread, and the slice (milliseconds) ends whole.
+    out: list = []
+
+    def run():
+        try:
+            solver.conf_budget(SLICE_CONFLICTS)
+            out.append((True, solver.solve_limited()))
+        except BaseException as e:  # handed to the main thread below
+            out.append((False, e))
+
+    t = threading.Thread(target=run, name="cadical-slice")
+    t.start()
+    try:
+        t.join()
+    except KeyboardInterrupt:
+        t.join()
+        raise
+    ok, value = out[0]
+    if not ok:
+        raise value
+    return value
+
+
 def _solve(solver, deadline, progress, t0):
     """One solve, in slices: True, False, or None when the deadline passed."""
     # PySAT's CaDiCaL holds the GIL for a whole solve and has no interrupt(), so the solve runs in
@@ -104,8 +133,7 @@ def _solve(solver, deadline, progress, t0):
         while True:
             if deadline is not None and time.perf_counter() >= deadline:
                 return None
-            solver.conf_budget(SLICE_CONFLICTS)
-            answer = solver.solve_limited()
+            answer = _slice(solver)
             if answer is not None:
                 return answer
             now = time.perf_counter()
