@@ -265,6 +265,7 @@ def test_ctrl_c_stops_a_whole_solve_cleanly(tmp_path):
     import sys
     import time
 
+    stopped = 0
     for delay in (1.0, 1.7, 2.4):
         p = subprocess.Popen([sys.executable, "-m", "tmsnets", "sequence", "sat", "--m", "6", "--r", "0.6", "--cells", "8"],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -274,3 +275,5 @@ def test_ctrl_c_stops_a_whole_solve_cleanly(tmp_path):
         p.send_signal(signal.SIGINT)
         out, err = p.communicate(timeout=60)
         assert p.returncode == 130 and "Traceback" not in err and err.strip().splitlines()[-1].startswith("tmsnets:"), err
+        stopped += 1
+    assert stopped >= 2  # the solve takes about 10 s: most of the signals meet it running
