@@ -16,8 +16,8 @@ from __future__ import annotations
 import json
 import os
 import sys
-import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -95,35 +95,26 @@ def write_dimacs(path, nvars: int, clauses: np.ndarray) -> None:
             start = e + 1
 
 
-def _slice(solver):
-    """One slice of SLICE_CONFLICTS conflicts, run off the main thread so that Ctrl-C waits for it."""
+def _conflicts(solver):
+    solver.conf_budget(SLICE_CONFLICTS)
+    return solver.solve_limited()
+
+
+def _slice(pool, solver):
+    """One slice of SLICE_CONFLICTS conflicts, run on the pool's one thread so that Ctrl-C waits for it."""
     # Called from the main thread, PySAT swaps in its own SIGINT handler for the call, which longjmps
     # out of CaDiCaL (from whichever thread gets the signal) and leaves the solver broken: later calls
     # or its deletion hang or crash. Called from another thread it leaves signals alone, so Python's
     # handler raises KeyboardInterrupt here in the main thread, and the slice (milliseconds) ends whole.
-    out: list = []
-
-    def run():
-        try:
-            solver.conf_budget(SLICE_CONFLICTS)
-            out.append((True, solver.solve_limited()))
-        except BaseException as e:  # handed to the main thread below
-            out.append((False, e))
-
-    t = threading.Thread(target=run, name="cadical-slice")
-    t.start()
+    future = pool.submit(_conflicts, solver)
     try:
-        t.join()
+        return future.result()
     except KeyboardInterrupt:
-        t.join()
+        future.result()
         raise
-    ok, value = out[0]
-    if not ok:
-        raise value
-    return value
 
 
-def _solve(solver, deadline, progress, t0):
+def _solve(pool, solver, deadline, progress, t0):
     """One solve, in slices: True, False, or None when the deadline passed."""
     # PySAT's CaDiCaL holds the GIL for a whole solve and has no interrupt(), so the solve runs in
     # slices of a fixed number of conflicts (CaDiCaL keeps what it learned between them): the clock
@@ -133,7 +124,7 @@ def _solve(solver, deadline, progress, t0):
         while True:
             if deadline is not None and time.perf_counter() >= deadline:
                 return None
-            answer = _slice(solver)
+            answer = _slice(pool, solver)
             if answer is not None:
                 return answer
             now = time.perf_counter()
@@ -167,10 +158,10 @@ def _write_checkpoint(path, state: dict) -> None:
     os.replace(tmp, path)  # a checkpoint is whole or absent, even if the process dies mid-write
 
 
-def _rounds(solver, cnf, lazy, deadline, progress, t0, load_new, rounds, checkpoint, question, added):
+def _rounds(pool, solver, cnf, lazy, deadline, progress, t0, load_new, rounds, checkpoint, question, added):
     """Solve; with lazy, add the violated pairs and solve again until none is. (answer, rounds)."""
     while True:
-        answer = _solve(solver, deadline, progress, t0)
+        answer = _solve(pool, solver, deadline, progress, t0)
         if answer is not True or not lazy:
             return answer, rounds
         bad = cnf.violated_pairs(solver.get_model()[: cnf.nflips])
@@ -244,7 +235,9 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
         solve_start = time.perf_counter()
         deadline = None if seconds is None else solve_start + seconds
         try:
-            answer = _rounds(solver, cnf, lazy, deadline, progress, t0, load_new, rounds, checkpoint, question, added)
+            with ThreadPoolExecutor(max_workers=1, thread_name_prefix="cadical") as pool:
+                answer, rounds = _rounds(pool, solver, cnf, lazy, deadline, progress, t0, load_new, rounds, checkpoint,
+                                         question, added)
         except (Interrupted, KeyboardInterrupt):
             if checkpoint:
                 try:  # what the file holds (a round's pairs may have been added but not yet written)
@@ -254,7 +247,6 @@ def solve_sequence(m: int, target: str, cells: int, construct: bool = False,
                 raise Interrupted(f"stopped: nothing is known yet; {kept} pairs are kept in {checkpoint} "
                                   "(resume with --resume)") from None
             raise Interrupted("stopped: the solver was interrupted, nothing is known (a solve cannot be resumed)") from None
-        answer, rounds = answer
         solve_seconds = time.perf_counter() - solve_start
         if cnf_path and lazy:
             write_dimacs(cnf_path, cnf.nvars, cnf.clauses())
