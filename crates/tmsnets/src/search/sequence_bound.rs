@@ -64,6 +64,24 @@ pub struct SequenceBound {
     nodes: Vec<Node>,
 }
 
+/// A target r as num / den.
+type Fraction = (u64, u64);
+
+/// What the bound and the SAT encoding (`what`, for the error) both check and need: m and the cell
+/// depth in range, the target parsed, and the unscrambled digits of every label (x the radical
+/// inverse, y Sobol's).
+pub(super) fn question(m: u32, target: &str, cells: u32, what: &str) -> Result<(Fraction, [Vec<u32>; 2])> {
+    if !(2..=MAX_M).contains(&m) {
+        bail!("m must be in 2..={MAX_M} for {what}, got {m}");
+    }
+    if !(m..=MAX_CELLS).contains(&cells) {
+        bail!("the cell depth must be in m..={MAX_CELLS} (cells of side 2^-depth), got {cells}");
+    }
+    let target = parse_target(target)?;
+    let n = 1u32 << m;
+    Ok((target, [(0..n).collect(), (0..n).map(|j| sobol_y_digits(j, m)).collect()]))
+}
+
 /// Parse a decimal fraction such as "0.5" or "0.6125" exactly (at most 6 decimals).
 pub fn parse_target(s: &str) -> Result<(u64, u64)> {
     let t = s.trim();
@@ -81,15 +99,8 @@ pub fn parse_target(s: &str) -> Result<(u64, u64)> {
 
 impl SequenceBound {
     pub fn new(m: u32, target: &str, cells: u32) -> Result<Self> {
-        if !(2..=MAX_M).contains(&m) {
-            bail!("m must be in 2..={MAX_M} for the sequence bound, got {m}");
-        }
-        if !(m..=MAX_CELLS).contains(&cells) {
-            bail!("the cell depth must be in m..={MAX_CELLS} (cells of side 2^-depth), got {cells}");
-        }
-        let (num, den) = parse_target(target)?;
+        let ((num, den), digits) = question(m, target, cells, "the sequence bound")?;
         let n = 1u32 << m;
-        let digits = [(0..n).collect::<Vec<u32>>(), (0..n).map(|j| sobol_y_digits(j, m)).collect()];
         // Every node down to the cell depth; below depth m each label has its own node.
         let mut nodes = Vec::new();
         for depth in 0..cells {

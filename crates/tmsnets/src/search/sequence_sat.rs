@@ -23,7 +23,7 @@
 //! implied by what it names (never the converse), which keeps both readings exact: a real
 //! assignment extends to a model by giving each auxiliary variable its true value.
 
-use super::sequence_bound::{parse_target, sobol_y_digits, MAX_CELLS, MAX_M};
+use super::sequence_bound::question;
 use crate::{bail, Result};
 use std::collections::HashMap;
 
@@ -103,15 +103,8 @@ impl SequenceCnf {
 
     /// The flip variables and the symmetry clauses only; pairs come with `add_pair`.
     pub fn lazy(m: u32, target: &str, cells: u32, reading: Reading) -> Result<Self> {
-        if !(2..=MAX_M).contains(&m) {
-            bail!("m must be in 2..={MAX_M} for the sequence SAT encoding, got {m}");
-        }
-        if !(m..=MAX_CELLS).contains(&cells) {
-            bail!("the cell depth must be in m..={MAX_CELLS} (cells of side 2^-depth), got {cells}");
-        }
-        let (num, den) = parse_target(target)?;
+        let ((num, den), digits) = question(m, target, cells, "the sequence SAT encoding")?;
         let n = 1u32 << m;
-        let digits = [(0..n).collect::<Vec<u32>>(), (0..n).map(|j| sobol_y_digits(j, m)).collect()];
         let mut node_var = HashMap::new();
         let mut nvars = 0;
         for (a, dig) in digits.iter().enumerate() {
@@ -409,6 +402,7 @@ impl SequenceCnf {
 mod tests {
     use super::*;
     use super::super::sequence::prefix_quality;
+    use super::super::sequence_bound::{parse_target, sobol_y_digits};
 
     fn xorshift(seed: u64) -> impl FnMut() -> u64 {
         let mut r = seed | 1;
@@ -418,6 +412,14 @@ mod tests {
             r ^= r << 17;
             r
         }
+    }
+
+    /// Random flip literals, the two symmetry flips of each axis at 0.
+    fn random_flips(cnf: &SequenceCnf, rnd: &mut impl FnMut() -> u64) -> Vec<i32> {
+        cnf.nodes()
+            .into_iter()
+            .map(|(_, d, p, x)| if (d == 0 || (d == 1 && p == 0)) || rnd() & 1 == 0 { -x } else { x })
+            .collect()
     }
 
     /// The slow reading of two cells [a, a+1] and [b, b+1] of the 2^D circle, by every position on
@@ -468,11 +470,7 @@ mod tests {
                 for reading in [Reading::Farthest, Reading::Nearest] {
                     let cnf = SequenceCnf::new(m, target, cells, reading).unwrap();
                     for _ in 0..40 {
-                        let flips: Vec<i32> = cnf
-                            .nodes()
-                            .into_iter()
-                            .map(|(_, d, p, x)| if (d == 0 || (d == 1 && p == 0)) || rnd() & 1 == 0 { -x } else { x })
-                            .collect();
+                        let flips = random_flips(&cnf, &mut rnd);
                         let fast = cnf.admits(&flips);
                         assert_eq!(fast, admits_slow(&cnf, &flips, num, den), "m {m} cells {cells} r {target} {reading:?}");
                         seen[fast as usize] += 1;
@@ -579,11 +577,7 @@ mod tests {
                     assert_eq!((all.nvars, &all.clauses), (full.nvars, &full.clauses));
                     assert_eq!(all.pairs(), (full.pairs().1, full.pairs().1));
                     for trial in 0..30 {
-                        let flips: Vec<i32> = full
-                            .nodes()
-                            .into_iter()
-                            .map(|(_, d, p, x)| if (d == 0 || (d == 1 && p == 0)) || rnd() & 1 == 0 { -x } else { x })
-                            .collect();
+                        let flips = random_flips(&full, &mut rnd);
                         let bad = full.violated_pairs(&flips).unwrap();
                         assert_eq!(bad.is_empty(), full.admits(&flips), "m {m} cells {cells} r {target} {reading:?}");
                         seen[bad.is_empty() as usize] += 1;
