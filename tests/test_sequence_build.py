@@ -207,6 +207,27 @@ def test_a_floor_keeps_the_full_set_while_the_prefixes_improve():
     assert free["r"][-1] < 0.70 < kept["r"][-1]  # without the floor the annealer trades the full set down
 
 
+def test_held_levels_keep_the_start_while_the_levels_above_improve():
+    # The shipped 16-point sequence (r_1..r_4 >= 0.69) extended to 2^7 points: held, its four levels stay
+    # at least as they were (recomputed by brute force); free, the annealer trades them for the levels above.
+    short = np.load(DATA / "short-m4.npy")
+    runs = {h: build(7, moves=40_000, seed=6, progress=False, start=short, hold=h)[0] for h in (0, 4)}
+    held, free = runs[4], runs[0]
+    assert is_sequence_slow(held["points"])
+    for k in range(1, 5):
+        assert prefix_d2_brute(held["points"], k) >= prefix_d2_brute(short, k)
+    start = _core.extend_sequence(short, 7, 6)
+    assert min(held["r"][4:]) > min(r_values(_core.sequence_prefix_quality(start))[4:])  # the levels above improved
+    assert min(free["r"][:4]) < min(held["r"][:4])
+
+
+@pytest.mark.parametrize("args, msg", [(["--hold", 6], "--hold must be in 0..5"), (["--hold", -1], "--hold must be in 0..5"),
+                                       (["--hold", 2], "needs --start")])
+def test_bad_hold_is_refused(tmp_path, args, msg):
+    res = _cli("--m", 5, "--moves", 10, *args, "-o", "x.npy", cwd=tmp_path)
+    assert res.returncode == 2 and res.stderr.startswith("tmsnets: error:") and msg in res.stderr, res.stderr
+
+
 def test_a_floor_not_reached_is_reported(tmp_path):
     # Scrambled Sobol' at m = 5 is far below r_5 = 0.9 (beyond every (0,5,2)-net): the run says so.
     res = _cli("--m", 5, "--moves", 2000, "--floor", "0.9", "-o", tmp_path / "x.npy", "--json")

@@ -44,9 +44,12 @@ def _out_path(pattern: str, k: int, sets: int) -> Path:
 @click.option("--floor", type=str, default=None,
               help="keep the full set's r_m at least this (a decimal in (0,1), e.g. 0.8: the full set stays a good "
                    "fixed-size net) while the prefixes are improved; best with --start at such a net; turns --grow off")
+@click.option("--hold", type=int, default=None,
+              help="keep the first HOLD levels' r_k at least the start's (with --start: a good short sequence "
+                   "stays the prefix while the levels above it are annealed)")
 @click.option("-o", "--output", required=True, help="FILE.npy (uint32 (2^m, 2)); with several sets '{set}' in FILE, or -set<k> is appended")
 @click.option("--json", "as_json", is_flag=True, help="print the result (per set: r_k, moves, files) as JSON")
-def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_hi, t_lo, coarse, grow, start, start_scramble, floor, output, as_json):
+def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_hi, t_lo, coarse, grow, start, start_scramble, floor, hold, output, as_json):
     """Anneal progressive (0,2)-sequences: every power-of-two prefix a (0,k,2)-net with large minimum distance."""
     if moves is not None and seconds is not None:
         raise click.UsageError("give --moves or --seconds, not both")
@@ -58,6 +61,10 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
         floor_value = None if floor is None else floor_s(floor)
     except (ValueError, ArithmeticError):
         raise click.UsageError(f"--floor must be a decimal in (0, 1), got {floor!r}") from None
+    if hold is not None and not 0 <= hold <= m:
+        raise click.UsageError(f"--hold must be in 0..{m}, got {hold}")
+    if hold and start is None:
+        raise click.UsageError("--hold keeps levels of a given sequence: it needs --start")
     set_threads(threads)
     if start is not None:
         start = read_sequence(start)
@@ -66,7 +73,7 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
     t0 = time.monotonic()
     try:
         res = run(m, sets=sets, seed=seed, moves=moves, seconds=seconds, checkpoint=checkpoint, resume=resume,
-                  cycle=cycle, t_hi=t_hi, t_lo=t_lo, coarse=coarse, grow=grow, start=start, start_scramble=start_scramble, floor=floor_value)
+                  cycle=cycle, t_hi=t_hi, t_lo=t_lo, coarse=coarse, grow=grow, start=start, start_scramble=start_scramble, floor=floor_value, hold=hold)
     except Interrupted as e:  # the checkpoint is written; say how to go on, then exit 130
         click.echo(f"tmsnets: {e}", err=True)
         raise

@@ -25,8 +25,8 @@ from ..search import budget
 from ..search.driver import TerminateAsInterrupt
 from .analysis import BITS, as_sequence
 
-CHECKPOINT_VERSION = 2  # 2: the core's state holds the floor
-PARAM_NAMES = ("t_hi", "t_lo", "cycle", "focus", "deep", "coarse", "from_level", "grow", "aim", "floor")
+CHECKPOINT_VERSION = 3  # 2: the core's state holds the floor; 3: and the held levels
+PARAM_NAMES = ("t_hi", "t_lo", "cycle", "focus", "deep", "coarse", "from_level", "grow", "aim", "floor", "hold")
 R_SCALE = math.sqrt(3) / 2 / 2.0**64
 
 

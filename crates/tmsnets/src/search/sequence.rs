@@ -56,8 +56,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// The largest M handled (2^M points).
 pub const MAX_M: u32 = 20;
 
-/// The version word of `Chain::save` (2: with the floor).
-const VERSION: u64 = 0x5345_514F_5054_0002;
+/// The version word of `Chain::save` (2: with the floor; 3: with the held levels and every level's floor).
+const VERSION: u64 = 0x5345_514F_5054_0003;
+const VERSION_2: u64 = 0x5345_514F_5054_0002;
 
 /// Weight scale W of one pair at the target's full depth.
 const W: f64 = 10_000.0;
@@ -85,11 +86,15 @@ pub struct Params {
     /// sequence whose full set must stay a good fixed-size net while its prefixes are improved.
     /// A floor turns the growth off.
     pub floor: u128,
+    /// Hold the first `hold` levels: each level k ≤ hold keeps s_k at least the start's (a floor per
+    /// level, as `floor` is for the full set), so a good short sequence stays the prefix while the
+    /// levels above it are annealed. Held levels are in the energy from the start (0: none).
+    pub hold: u32,
 }
 
 impl Default for Params {
     fn default() -> Self {
-        Params { schedule: Schedule { t_hi: 0.01, t_lo: 0.0003, cycle: 2_000_000, focus: 0.9 }, deep: 8, coarse: 6, from: 1, grow: 0, aim: false, floor: 0 }
+        Params { schedule: Schedule { t_hi: 0.01, t_lo: 0.0003, cycle: 2_000_000, focus: 0.9 }, deep: 8, coarse: 6, from: 1, grow: 0, aim: false, floor: 0, hold: 0 }
     }
 }
 
@@ -306,6 +311,9 @@ pub struct Chain {
     conf: Conflicts,
     rng: Rng,
     params: Params,
+    /// floors[k − 1]: the least s_k a best state must have and level k's least target (the held
+    /// levels' start values, the full set's `floor`; 0 elsewhere).
+    floors: Vec<u128>,
     /// The last level in the energy now (see `Params::grow`).
     to: u32,
     /// Cumulative proposal weights of the depths 0..depths.
@@ -343,6 +351,12 @@ impl Chain {
         if !(1..=m).contains(&params.from) {
             bail!("the first level counted must be in 1..={m}, got {}", params.from);
         }
+        if params.hold > m {
+            bail!("the levels held must be at most {m}, got {}", params.hold);
+        }
+        let start_s = prefix_quality(&pts);
+        let mut floors: Vec<u128> = (1..=m).map(|k| if k <= params.hold { start_s[k as usize - 1] } else { 0 }).collect();
+        floors[m as usize - 1] = floors[m as usize - 1].max(params.floor);
         let mut c = Chain {
             to: m,
             depth_cdf: Vec::new(),
@@ -356,11 +370,12 @@ impl Chain {
             conf: Conflicts::new(n),
             rng: Rng::new(seed),
             params,
+            floors,
             moves: 0,
             accepted: 0,
             phase: 0,
             temp: 0.0,
-            best_s: prefix_quality(&pts),
+            best_s: start_s,
             best_pts: pts.clone(),
             pts,
             moved: Vec::new(),
@@ -423,10 +438,10 @@ impl Chain {
 
     /// The first move of the stage whose last level is k (see `Params::grow`).
     fn stage_start(&self, k: u32) -> u64 {
-        let k0 = self.params.from.max(2).min(self.m);
+        let k0 = self.params.from.max(2).max(self.params.hold).min(self.m);
         // With a floor every level is in the energy from the start: a growth stage without level M
         // would leave the full set unguarded, and it could not climb back to the floor.
-        if self.params.grow == 0 || self.params.floor > 0 || k <= k0 {
+        if self.params.grow == 0 || self.floors[self.m as usize - 1] > 0 || k <= k0 {
             return 0;
         }
         self.params.grow.saturating_mul((1u64 << k) - (1u64 << k0))
@@ -456,7 +471,7 @@ impl Chain {
     fn set_target(&mut self, s: u128) {
         self.target = s;
         for k in 1..=self.m {
-            let sk = if k == self.m { s.max(self.params.floor) } else { s };
+            let sk = s.max(self.floors[k as usize - 1]);
             let t = sk.div_ceil(1u128 << k).min(u64::MAX as u128) as u64;
             self.tk[k as usize] = t;
             self.reach[k as usize] = isqrt(t.saturating_sub(1));
@@ -662,11 +677,11 @@ impl Chain {
         self.set_target(next_target(*s[f..self.to as usize].iter().min().unwrap()));
     }
 
-    /// Whether a state with s vector `s` (every level) beats the best: it meets the floor (or the best
+    /// Whether a state with s vector `s` (every level) beats the best: it meets the floors (or the best
     /// does not), then the larger leximin over the levels counted.
     fn better(&self, s: &[u128]) -> bool {
         let f = self.params.from as usize - 1;
-        let meets = |v: &[u128]| v[self.m as usize - 1] >= self.params.floor;
+        let meets = |v: &[u128]| v.iter().zip(&self.floors).all(|(a, b)| a >= b);
         (meets(s), leximin(&s[f..])) > (meets(&self.best_s), leximin(&self.best_s[f..]))
     }
 
@@ -690,6 +705,10 @@ impl Chain {
         let mut w = vec![VERSION, self.m as u64];
         w.extend([t.t_hi.to_bits(), t.t_lo.to_bits(), t.cycle, t.focus.to_bits(), p.deep as u64, p.coarse as u64, p.from as u64, p.grow, p.aim as u64]);
         w.extend([p.floor as u64, (p.floor >> 64) as u64]);
+        w.push(p.hold as u64);
+        for &f in &self.floors {
+            w.extend([f as u64, (f >> 64) as u64]);
+        }
         w.extend(self.rng.state());
         w.extend([self.moves, self.accepted, self.phase, self.temp.to_bits()]);
         w.extend([self.target as u64, (self.target >> 64) as u64]);
@@ -707,12 +726,19 @@ impl Chain {
     /// A chain from `save`'s words.
     pub fn restore(w: &[u64]) -> Result<Chain> {
         let bad_state = || crate::Error("not a saved sequence-annealing state (wrong version or truncated)".into());
-        if w.len() < 27 || w[0] != VERSION || !(1..=MAX_M as u64).contains(&w[1]) {
+        if w.len() < 27 || !(w[0] == VERSION || w[0] == VERSION_2) || !(1..=MAX_M as u64).contains(&w[1]) {
             return Err(bad_state());
         }
         let m = w[1] as u32;
         let n = 1usize << m;
-        let params = Params {
+        // Version 3 adds the held levels and every level's floor after the full set's floor.
+        let extra = if w[0] == VERSION { 1 + 2 * m as usize } else { 0 };
+        if w.len() < 27 + extra {
+            return Err(bad_state());
+        }
+        let floors: Option<Vec<u128>> =
+            (extra > 0).then(|| (0..m as usize).map(|k| w[14 + 2 * k] as u128 | (w[15 + 2 * k] as u128) << 64).collect());
+        let mut params = Params {
             schedule: Schedule { t_hi: f64::from_bits(w[2]), t_lo: f64::from_bits(w[3]), cycle: w[4], focus: f64::from_bits(w[5]) },
             deep: w[6] as u32,
             coarse: w[7] as u32,
@@ -720,8 +746,12 @@ impl Chain {
             grow: w[9],
             aim: w[10] != 0,
             floor: w[11] as u128 | (w[12] as u128) << 64,
+            hold: 0,
         };
-        let w = &w[2..]; // the words after the floor sit where version 1 had them
+        if extra > 0 {
+            params.hold = w[13] as u32;
+        }
+        let w = &w[2 + extra..]; // the words after the floors sit where version 1 had them
         let head = 21 + 2 * m as usize;
         if w.len() < head + 2 * n + 1 {
             return Err(bad_state());
@@ -734,6 +764,9 @@ impl Chain {
             return Err(bad_state());
         }
         let mut c = Chain::new(pts, 0, params)?;
+        if let Some(f) = floors {
+            c.floors = f; // the start's, not the saved points'
+        }
         check_sequence(&best_pts)?;
         c.rng = Rng::from_state([w[11], w[12], w[13], w[14]]);
         c.moves = w[15];
@@ -932,7 +965,7 @@ mod tests {
         let mut e = 0;
         for k in c.params.from..=c.to {
             // Level k's threshold from the target (and the floor at the full level), not from the chain's tables.
-            let sk = if k == c.m { c.target.max(c.params.floor) } else { c.target };
+            let sk = c.target.max(c.floors[k as usize - 1]);
             let t = sk.div_ceil(1u128 << k).min(u64::MAX as u128) as u64;
             assert_eq!(t, c.tk[k as usize]);
             for i in 0..1usize << k {
@@ -980,7 +1013,10 @@ mod tests {
             // A floor on the full set of 0, half or all of the start's s_M (met at the start), or twice it (not met).
             let s_full = prefix_quality(&start(m, seed))[m as usize - 1];
             let floor = s_full * ((seed >> 8) % 5) as u128 / 2;
-            let params = Params { schedule: Schedule { t_hi: 0.5, t_lo: 0.01, cycle: 97, focus: 0.6 }, deep: 6, coarse, from: 1 + (seed % m as u64) as u32, grow: seed % 3, aim: seed % 2 == 1, floor };
+            // Hold none, some or all of the levels at the start's s_k.
+            let hold = ((seed >> 16) % (m as u64 + 1)) as u32;
+            let params = Params { schedule: Schedule { t_hi: 0.5, t_lo: 0.01, cycle: 97, focus: 0.6 }, deep: 6, coarse, from: 1 + (seed % m as u64) as u32, grow: seed % 3, aim: seed % 2 == 1, floor, hold };
+            let start_s = prefix_quality(&start(m, seed));
             let mut c = Chain::new(start(m, seed), seed, params).unwrap();
             let stop = AtomicBool::new(false);
             for _ in 0..steps {
@@ -1003,6 +1039,9 @@ mod tests {
             prop_assert_eq!(brute_s(&c.best_pts), c.best_s.clone());
             if floor <= s_full {
                 prop_assert!(c.best_s[m as usize - 1] >= floor, "the best state lost the floor");
+                for k in 0..hold as usize {
+                    prop_assert!(c.best_s[k] >= start_s[k], "the best state lost held level {}", k + 1);
+                }
             }
             prop_assert_eq!(prefix_quality(&c.pts), brute_s(&c.pts));
             // Save / restore continues identically.
