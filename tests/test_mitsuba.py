@@ -227,6 +227,11 @@ def test_experiment_quick(tmp_path):
         assert (tmp_path / f).stat().st_size > 0
     md = (tmp_path / "render_table.md").read_text()
     assert "mitsuba:independent" in md and "Conclusion" in md
+    assert "Progressive (0,2)-sequences against pmj02bn" in md
+    for scene, c in res["conclusion"].items():  # every family of ours shipped here, at every spp
+        fams = [f for f in paper_render.SEQUENCES if f in tm.available()]
+        assert "sequence" in fams and list(c["sequences"]) == fams
+        assert all(set(row) == {"4", "8"} and all(v["mse_ratio"] > 0 for v in row.values()) for row in c["sequences"].values())
     for scene, sr in res["scenes"].items():
         assert set(sr["sets"]) == set(tm.available())
         assert sr["reference_mse"] < sr["min_mse"]
@@ -266,4 +271,7 @@ def test_sequence_point_sets_need_their_sets(tmp_path, monkeypatch):
     shutil.copy(ss.DATA_DIR / "full-m16-set0.npy", tmp_path)
     assert "sequence-full" not in tm.available()  # one set is not enough for two dimension pairs
     shutil.copy(ss.DATA_DIR / "full-m16-set1.npy", tmp_path)
-    assert "sequence-full" in tm.available()
+    assert "sequence-full" in tm.available() and "sequence-early" not in tm.available()
+    for k in (0, 1):
+        np.save(tmp_path / f"early-m16-set{k}.npy", np.load(ss.DATA_DIR / f"m16-set{k}.npy"))  # stand-ins
+    assert "sequence-early" in tm.available()

@@ -218,6 +218,7 @@ def set_dir(tmp_path_factory):
         np.save(d / f"m16-set{k}.npy", sq.baseline("sobol-owen", SEQ_M, seed))
     for k in range(2):  # a full family of two sets, told apart from the balanced ones by its file names
         np.save(d / f"full-m16-set{k}.npy", sq.baseline("sobol-owen", SEQ_M, 1000 + k))
+        np.save(d / f"early-m16-set{k}.npy", sq.baseline("sobol-owen", SEQ_M, 2000 + k))  # and an early one
     return d
 
 
@@ -401,6 +402,22 @@ def test_the_full_family_is_its_own_sets(tmp_path, sets_env):
     assert np.array_equal(e.random(64), full1[:64] / 2.0**32)
 
 
+def test_the_early_family_is_its_own_sets(tmp_path, sets_env):
+    early0 = np.load(sets_env / "early-m16-set0.npy")
+    assert [k for m, k, _ in ss.available_sets(family="early")] == [0, 1]
+    assert np.array_equal(sq.best(9, 0, family="early"), early0[:512])
+    j = json.loads(ok("sequence", "best", "--m", 4, "--early", "--format", "json"))
+    assert j == {"m": 4, "bits": 32, "set": 0, "points": early0[:16].tolist(), "family": "early"}
+    assert "--full and --early" in fails("sequence", "best", "--m", 5, "--full", "--early")
+    assert "--short and --early" in fails("sequence", "best", "--m", 5, "--short", "--early")
+    assert "--full and --early" in fails("sequence", "export", "--full", "--early")
+    header = ok("sequence", "export", "--early")
+    assert "TMSNets02EarlySamples[2][65536][2]" in header
+    assert np.array_equal(sx.parse_c_header(header), np.stack([early0, np.load(sets_env / "early-m16-set1.npy")]))
+    e = sq.TMSSequenceEngine(set=0, scramble=None, family="early")
+    assert np.array_equal(e.random(32), early0[:32] / 2.0**32)
+
+
 def test_cli_without_sets(tmp_path, monkeypatch):
     monkeypatch.setenv(ss.ENV, str(tmp_path))
     assert "no shipped sequence" in fails("sequence", "best", "--m", 4)
@@ -435,7 +452,7 @@ def test_comparison_writes_table_and_figures(tmp_path, sets_env):
 
     res = compare(tmp_path, max_k=10, spectrum_ks=(6, 8))
     names = [r["name"] for r in res["rows"]]
-    assert names[:7] == [f"tmsnets set {k}" for k in range(5)] + ["tmsnets full set 0", "tmsnets full set 1"]
+    assert names[:9] == [f"tmsnets set {k}" for k in range(5)] + [f"tmsnets {f} set {k}" for f in ("early", "full") for k in (0, 1)]
     assert {"pmj02", "pmj02bn", "sobol", "sobol-owen", "catalog net m=10"} <= set(names)
     for r in res["rows"]:
         assert len(r["r"]) == 10 and r["is_sequence"] == (not r["name"].startswith("catalog"))

@@ -208,17 +208,18 @@ def test_a_floor_keeps_the_full_set_while_the_prefixes_improve():
 
 
 def test_held_levels_keep_the_start_while_the_levels_above_improve():
-    # The shipped 16-point sequence (r_1..r_4 >= 0.69) extended to 2^7 points: held, its four levels stay
-    # at least as they were (recomputed by brute force); free, the annealer trades them for the levels above.
-    short = np.load(DATA / "short-m4.npy")
-    runs = {h: build(7, moves=40_000, seed=6, progress=False, start=short, hold=h)[0] for h in (0, 4)}
-    held, free = runs[4], runs[0]
+    # The shipped 256-point sequence (every r_k >= 0.359) extended to 2^10 points: held, its eight levels
+    # stay at least as they were (recomputed by brute force) while levels 9 and 10 rise from the
+    # extension's 0.01; free, the annealer trades the first levels for the ones above.
+    short = np.load(DATA / "short-m8.npy")
+    runs = {h: build(10, moves=200_000, seed=6, progress=False, start=short, hold=h)[0] for h in (0, 8)}
+    held, free = runs[8], runs[0]
     assert is_sequence_slow(held["points"])
-    for k in range(1, 5):
+    for k in range(1, 9):
         assert prefix_d2_brute(held["points"], k) >= prefix_d2_brute(short, k)
-    start = _core.extend_sequence(short, 7, 6)
-    assert min(held["r"][4:]) > min(r_values(_core.sequence_prefix_quality(start))[4:])  # the levels above improved
-    assert min(free["r"][:4]) < min(held["r"][:4])
+    start = _core.extend_sequence(short, 10, 6)
+    assert min(held["r"][8:]) > 4 * min(r_values(_core.sequence_prefix_quality(start))[8:])  # the levels above improved
+    assert min(free["r"][:8]) < min(held["r"][:8])
 
 
 @pytest.mark.parametrize("args, msg", [(["--hold", 6], "--hold must be in 0..5"), (["--hold", -1], "--hold must be in 0..5"),
@@ -299,8 +300,9 @@ def test_a_shorter_start_is_extended_and_kept_as_the_prefix(tmp_path):
         _core.extend_sequence(short["points"][[0, 2, 1] + list(range(3, 32))], 8)  # no longer a sequence
 
 
-SHIPPED = sorted(DATA.glob("m*-set*.npy")) + sorted(DATA.glob("full-m*-set*.npy"))
+SHIPPED = sorted(DATA.glob("m*-set*.npy")) + sorted(DATA.glob("full-m*-set*.npy")) + sorted(DATA.glob("early-m*-set*.npy"))
 FULL = sorted(DATA.glob("full-m*-set*.npy"))
+EARLY = sorted(DATA.glob("early-m*-set*.npy"))
 
 
 def set_m(path) -> int:
@@ -331,6 +333,18 @@ def test_full_family_sets_keep_the_whole_set_a_good_net(path):
     d2 = int(_core.min_distance2(p, 32, True)[0])
     assert 75 * (d2 * len(p)) ** 2 >= 64 << 128
     assert min(r_values([int(v) for v in _core.sequence_prefix_quality(p)])) > 0.01  # its prefixes are not left to chance
+
+
+@pytest.mark.skipif(not EARLY, reason="no early-family sets shipped")
+@pytest.mark.parametrize("path", EARLY, ids=lambda p: p.name)
+def test_early_family_sets_keep_the_best_short_sequence_as_their_prefix(path):
+    """The early family's claim: its first 256 points are as good as the best 256-point sequence shipped,
+    level by level (d2 of every prefix k <= 8 by brute force, against short-m8's), and the levels above
+    are not left to chance."""
+    p, short8 = np.load(path), np.load(DATA / "short-m8.npy")
+    for k in range(1, 9):
+        assert prefix_d2_brute(p, k) >= prefix_d2_brute(short8, k), k
+    assert min(r_values([int(v) for v in _core.sequence_prefix_quality(p)])) > 0.05
 
 
 def best_xor_chain(p: np.ndarray) -> tuple[list[int], list[int]]:

@@ -51,29 +51,40 @@ def sequence_group():
 sequence_group.add_command(build_command)
 
 
+def _family(full: bool, early: bool) -> str:
+    """The family the --full / --early flags choose (balanced without either)."""
+    if full and early:
+        raise click.UsageError("--full and --early are different families: give one")
+    return "full" if full else "early" if early else "balanced"
+
+
 @sequence_group.command("best")
 @click.option("--m", type=int, required=True, help="the first 2^m points (1..16; up to 20 with an m20 set)")
 @click.option("--set", "set_", type=int, default=0, show_default=True, help="which shipped set")
 @click.option("--format", "fmt", type=click.Choice(POINT_FORMATS), default="txt", show_default=True,
-              help="json is always {m, bits, set, points} with integer coordinates (and family with --full)")
+              help="json is always {m, bits, set, points} with integer coordinates (and family with --full or --early)")
 @click.option("--integer", is_flag=True, help="32-bit integer coordinates instead of floats (value · 2^-32)")
 @click.option("--short", "short_", is_flag=True,
               help="the best sequence of exactly 2^m points found (m = 4..8) instead of a prefix of a long set")
 @click.option("--full", "full", is_flag=True,
               help="a set of the full family: its whole 2^16 points keep r_16 >= 0.8 (a good fixed-size net), the prefixes less")
+@click.option("--early", "early", is_flag=True,
+              help="a set of the early family: its first 256 points keep every r_k >= 0.359 (low sample counts), the longer prefixes a little less")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="file (default stdout)")
-def best_cmd(m, set_, fmt, integer, short_, full, output):
+def best_cmd(m, set_, fmt, integer, short_, full, early, output):
     """The first 2^m points of a shipped sequence (or, with --short, the best 2^m-point sequence found;
-    with --full, of a set whose full 2^16 points stay a good net)."""
+    with --full, of a set whose full 2^16 points stay a good net; with --early, of a set whose first 256
+    points are the best 256-point sequence found)."""
     if short_ and set_:
         raise click.UsageError("--short has one sequence per m: no --set")
-    if short_ and full:
-        raise click.UsageError("--short and --full are different sequences: give one")
-    pts = short(m) if short_ else best(m, set_, family="full" if full else "balanced")
+    family = _family(full, early)
+    if short_ and family != "balanced":
+        raise click.UsageError(f"--short and --{family} are different sequences: give one")
+    pts = short(m) if short_ else best(m, set_, family=family)
     if fmt == "json":
         doc = {"m": m, "bits": BITS, "set": set_, "points": pts.tolist()}
-        if full:
-            doc["family"] = "full"
+        if family != "balanced":
+            doc["family"] = family
         text = json.dumps(doc) + "\n"
         if output:
             Path(output).write_text(text)
@@ -86,13 +97,15 @@ def best_cmd(m, set_, fmt, integer, short_, full, output):
 @sequence_group.command("export")
 @click.option("--format", "fmt", type=click.Choice(EXPORT_FORMATS), default="c-header", show_default=True)
 @click.option("--m", type=click.Choice(["16", "20"]), default="16", show_default=True, help="which sets: 2^m points")
-@click.option("--name", default=None, help="the C array's name (default TMSNets02Samples; with --full TMSNets02FullSamples)")
+@click.option("--name", default=None,
+              help="the C array's name (default TMSNets02Samples; with --full TMSNets02FullSamples, with --early TMSNets02EarlySamples)")
 @click.option("--full", "full", is_flag=True, help="the full family (r_16 >= 0.8 for the whole set; m = 16)")
+@click.option("--early", "early", is_flag=True, help="the early family (r_k >= 0.359 for k <= 8; m = 16)")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None, help="file (default stdout)")
-def export_cmd(fmt, m, name, full, output):
+def export_cmd(fmt, m, name, full, early, output):
     """Every shipped set in one file: a C header `uint32_t name[sets][points][2]` (pbrt-v4's PMJ02BN
     shape and encoding: value · 2^-32 is the coordinate), a (sets, points, 2) .npy, or JSON."""
-    export(fmt, output if output else sys.stdout, m=int(m), name=name, family="full" if full else "balanced")
+    export(fmt, output if output else sys.stdout, m=int(m), name=name, family=_family(full, early))
 
 
 @sequence_group.command("order")

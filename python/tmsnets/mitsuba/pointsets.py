@@ -229,6 +229,7 @@ _TABLES: dict[str, Callable[[int, int, int], np.ndarray]] = {
     "gk08": lambda m, pair, seed: _net_fixed(_construction_points("gk08", m), m),
     "sequence": lambda m, pair, seed: _sequence_module().best(m, pair),
     "sequence-full": lambda m, pair, seed: _sequence_module().best(m, pair, family="full"),
+    "sequence-early": lambda m, pair, seed: _sequence_module().best(m, pair, family="early"),
     "pmj02bn": lambda m, pair, seed: _sequence_module().baseline("pmj02bn", m, _mix32(seed, pair, 7)),
 }
 
@@ -334,13 +335,14 @@ POINT_SETS: dict[str, PointSet] = {
     "jittered": PointSet("jittered", "one uniform point per cell of the most square a×b grid", "jittered"),
     "sequence": PointSet("sequence", "tmsnets' progressive (0,2)-sequence", "table"),
     "sequence-full": PointSet("sequence-full", "tmsnets' (0,2)-sequence whose full 2^16 points keep r >= 0.8", "table"),
+    "sequence-early": PointSet("sequence-early", "tmsnets' (0,2)-sequence whose first 256 points keep r >= 0.359", "table"),
     "pmj02bn": PointSet("pmj02bn", "progressive multi-jittered (0,2) with blue noise", "table"),
     **{f"mitsuba:{s}": PointSet(f"mitsuba:{s}", f"Mitsuba's '{s}' sampler", "mitsuba", sampler=s)
        for s in MITSUBA_SAMPLERS},
 }
 
 
-SEQUENCE_FAMILIES = {"sequence": "balanced", "sequence-full": "full"}
+SEQUENCE_FAMILIES = {"sequence": "balanced", "sequence-full": "full", "sequence-early": "early"}
 
 
 def _sequence_sets_present(family: str) -> bool:
@@ -351,10 +353,10 @@ def _sequence_sets_present(family: str) -> bool:
 
 def available() -> list[str]:
     """The names that work in this build: sequence and pmj02bn need tmsnets.sequence, and sequence and
-    sequence-full their shipped sets (2^16 points, sets 0 and 1) in the data folder."""
+    sequence-full and sequence-early their shipped sets (2^16 points, sets 0 and 1) in the data folder."""
     names = []
     for n in POINT_SETS:
-        if n in ("sequence", "sequence-full", "pmj02bn"):
+        if n in (*SEQUENCE_FAMILIES, "pmj02bn"):
             try:
                 if n in SEQUENCE_FAMILIES and not _sequence_sets_present(SEQUENCE_FAMILIES[n]):
                     continue

@@ -29,7 +29,9 @@ from pathlib import Path
 import numpy as np
 
 SCENES = ("cornell-box", "edges")
-NETS_FOR_DMIN = ("best", "new", "gk08", "sequence", "sobol-owen", "pmj02bn", "jittered", "random")
+NETS_FOR_DMIN = ("best", "new", "gk08", "sequence", "sequence-early", "sequence-full", "sobol-owen", "pmj02bn",
+                 "jittered", "random")
+SEQUENCES = ("sequence", "sequence-early", "sequence-full")  # our progressive families, each against pmj02bn
 LOW_SPP = 16
 
 
@@ -266,7 +268,7 @@ def _conclude(results: dict, cfg: dict) -> dict:
                                                   _at(per[b]["spp"], per[b]["mse"], n)[0]) for n in cfg["spps"]])))
 
         concl[scene] = {
-            "pairs": pairs, "mitsuba_best": mb,
+            "pairs": pairs, "mitsuba_best": mb, "sequences": _sequences_vs_pmj02bn(results, per, cfg, tcrit),
             "lower": sum(p["verdict"] == "lower" for p in pairs),
             "higher": sum(p["verdict"] == "higher" for p in pairs),
             "tie": sum(p["verdict"] == "tie" for p in pairs),
@@ -279,6 +281,26 @@ def _conclude(results: dict, cfg: dict) -> dict:
                                                          ("new", "new"), ("gk08", "gk08"))},
         }
     return concl
+
+
+def _sequences_vs_pmj02bn(results: dict, per: dict, cfg: dict, tcrit: float) -> dict:
+    """Per progressive family of ours and spp: the MSE ratio against pmj02bn (geometric mean over the
+    seeds, paired: one seed gives both tables the same shifts and bijections) and its 95 % verdict."""
+    out = {}
+    if "pmj02bn" not in per:
+        return out
+    k = len(cfg["seeds"])
+    for fam in (f for f in SEQUENCES if f in per):
+        row = {}
+        for n in cfg["spps"]:
+            i, j = per[fam]["spp"].index(n), per["pmj02bn"]["spp"].index(n)
+            r = np.log(np.asarray(per[fam]["by_seed"][i]) / np.asarray(per["pmj02bn"]["by_seed"][j]))
+            mean = float(r.mean())
+            se = float(r.std(ddof=1) / math.sqrt(k)) if k > 1 else float("inf")
+            row[str(n)] = {"mse_ratio": math.exp(mean),
+                           "verdict": "lower" if mean + tcrit * se < 0 else "higher" if mean - tcrit * se > 0 else "tie"}
+        out[fam] = row
+    return out
 
 
 def _label(p: str) -> str:
@@ -414,6 +436,19 @@ def _markdown(results: dict, cfg: dict) -> str:
                     k = v["spp"].index(n)
                     cells.append(f"{v['mse'][k]:.3g} ± {v['se'][k]:.1g}")
             L.append(f"| {p} | " + " | ".join(cells) + " |")
+        L.append("")
+    seq = {scene: c["sequences"] for scene, c in results["conclusion"].items() if c.get("sequences")}
+    if seq:
+        L += ["## Progressive (0,2)-sequences against pmj02bn", "",
+              "MSE ratio against pmj02bn at the same spp (geometric mean over the seeds; paired, since one seed "
+              "gives every table set the same shifts and bijections); ↓ / ↑: significantly lower / higher "
+              "(95 % paired t over the seeds).", "",
+              "| scene | sequence | " + " | ".join(str(n) for n in spps) + " |", "|---|---|" + "---|" * len(spps)]
+        mark = {"lower": "↓", "higher": "↑", "tie": ""}
+        for scene, fams in seq.items():
+            for fam, row in fams.items():
+                L.append(f"| {scene} | {fam} | " + " | ".join(
+                    f"{row[str(n)]['mse_ratio']:.3f}{mark[row[str(n)]['verdict']]}" for n in spps) + " |")
         L.append("")
     L += ["## d_min of a pixel's points (toroidal, unit torus; the mean over 16 draws for the randomised "
           "sobol-owen, jittered, random)", "",

@@ -28,8 +28,9 @@ def catalog_as_sequence(m: int) -> np.ndarray:
 def sequences(max_k: int = 16, seed: int = 0) -> dict[str, np.ndarray]:
     """Every sequence of the comparison, 2^max_k points each: shipped sets first."""
     out = {f"tmsnets set {k}": load_set(p)[: 2**max_k] for m, k, p in available_sets() if m == 16 and max_k <= m}
-    out.update({f"tmsnets full set {k}": load_set(p)[: 2**max_k]
-                for m, k, p in available_sets(family="full") if m == 16 and max_k <= m})
+    for family in ("early", "full"):
+        out.update({f"tmsnets {family} set {k}": load_set(p)[: 2**max_k]
+                    for m, k, p in available_sets(family=family) if m == 16 and max_k <= m})
     for name in ("pmj02", "pmj02bn", "sobol", "sobol-owen"):
         out[name] = baseline(name, max_k, seed)
     out[f"catalog net m={max_k}"] = catalog_as_sequence(max_k)
@@ -139,8 +140,8 @@ def errors_markdown(errs: dict, ks=ERROR_KS, ref: str = "pmj02bn") -> str:
 def _figure_rk(table: list[dict], path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(7.6, 4.4), dpi=150)
     for r in table:
-        if r["name"].startswith("tmsnets full set") and not r["name"].endswith(" 0"):
-            continue  # one line of the full family: its sets share their coarse structure
+        if r["name"].startswith(("tmsnets full set", "tmsnets early set")) and not r["name"].endswith(" 0"):
+            continue  # one line of the full and the early family: their sets share their coarse structure
         ks = np.arange(1, len(r["r"]) + 1)
         shipped = r["name"].startswith("tmsnets")
         ax.semilogy(ks, np.maximum(r["r"], 1e-7), marker="o" if shipped else ".", lw=1.6 if shipped else 1.0,

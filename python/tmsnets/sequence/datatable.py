@@ -41,7 +41,8 @@ def table(sets: dict) -> str:
     out = []
     # one table per family and size: "m16", "m20", "full-m16" (the name before "-set")
     groups = {n.rsplit("-set", 1)[0] for n in sets}
-    for size in sorted(groups, key=lambda t: (t.startswith("full-"), int(t.rsplit("m", 1)[1]))):
+    order = {prefix: i for i, prefix in enumerate(FAMILIES.values())}  # balanced, early, full
+    for size in sorted(groups, key=lambda t: (order[t.rsplit("m", 1)[0]], int(t.rsplit("m", 1)[1]))):
         names = sorted(n for n in sets if n.rsplit("-set", 1)[0] == size)
         m = len(sets[names[0]]["r"])
         lines = ["| k | " + " | ".join(n.removesuffix(".npy") for n in names) + " | min over sets |",

@@ -28,9 +28,10 @@ class TMSSequenceEngine(TMSNetEngine):
         "shift": a random toroidal shift on the 2^32 grid (Cranley–Patterson; every prefix keeps its
         toroidal minimum distance). "owen": Owen scrambling of the 32 digits (every aligned block stays
         a net, distances change). None: the points as shipped.
-    family : "balanced" or "full"
-        "balanced" (default): every prefix about as good as the others; "full": the full 2^16 points
-        keep r_16 >= 0.8 (a good fixed-size net), the prefixes less (see the data README).
+    family : "balanced", "early" or "full"
+        "balanced" (default): every prefix about as good as the others; "early": the first 256 points
+        keep every r_k >= 0.359 (for low sample counts), the longer prefixes a little less; "full": the
+        full 2^16 points keep r_16 >= 0.8 (a good fixed-size net), the prefixes less (see the data README).
     rng, seed : seed of the randomisation, as for scipy's engines.
 
     ``random(n)`` continues the sequence; ``random_base2(k)`` returns the next aligned block of 2^k

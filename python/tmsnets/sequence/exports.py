@@ -28,10 +28,12 @@ def shipped_stack(m: int = 16, data_dir: Path | None = None, family: str = "bala
 
 
 _WHAT = {"balanced": "with a large minimum distance in every prefix",
+         "early": "whose first 256 points keep every r_k >= 0.359, the longer prefixes a little less",
          "full": "whose full set keeps a large minimum distance (r >= 0.8), the prefixes less"}
 
 
-DEFAULT_NAMES = {"balanced": "TMSNets02Samples", "full": "TMSNets02FullSamples"}  # so both headers can be included
+DEFAULT_NAMES = {"balanced": "TMSNets02Samples", "early": "TMSNets02EarlySamples",
+                 "full": "TMSNets02FullSamples"}  # so every header can be included beside the others
 
 
 def c_header(stack: np.ndarray, name: str | None = None, family: str = "balanced") -> str:
@@ -74,7 +76,7 @@ def export(fmt: str, out=None, *, m: int = 16, name: str | None = None, data_dir
            family: str = "balanced"):
     """Write every shipped set of 2^m points of `family` as `fmt` (c-header, npy, json) to `out` (a
     path or a stream); with out=None return the text (bytes for npy). The C array is `name`, by default
-    TMSNets02Samples (balanced) or TMSNets02FullSamples (full)."""
+    TMSNets02Samples (balanced), TMSNets02EarlySamples (early) or TMSNets02FullSamples (full)."""
     if fmt not in EXPORT_FORMATS:
         raise ValueError(f"unknown export format '{fmt}' ({', '.join(EXPORT_FORMATS)})")
     stack = shipped_stack(m, data_dir, family)

@@ -1,9 +1,10 @@
 """The shipped sequences, written by `tmsnets sequence build`: loading, checking and taking prefixes.
 
-Two families of long sets: "balanced" (data/m16-set{0..4}.npy, m20-set0.npy), every prefix as good
-as the others, and "full" (data/full-m16-set{0..4}.npy), whose full 2^16 points stay a good
-fixed-size net (r_16 >= 0.8) at the price of the prefixes; and the best short sequences found,
-data/short-m{4..8}.npy."""
+Three families of long sets: "balanced" (data/m16-set{0..4}.npy, m20-set0.npy), every prefix as good
+as the others; "early" (data/early-m16-set{0..4}.npy), whose first 256 points are the best 256-point
+sequence found (every r_k >= 0.359 for k <= 8) at a small price in the levels above; and "full"
+(data/full-m16-set{0..4}.npy), whose full 2^16 points stay a good fixed-size net (r_16 >= 0.8) at the
+price of the prefixes; and the best short sequences found, data/short-m{4..8}.npy."""
 from __future__ import annotations
 
 import os
@@ -21,8 +22,8 @@ ENV = "TMSNETS_SEQUENCE_DATA"  # another folder of set files instead of the ship
 def sets_dir() -> Path:
     """Where the set files are: $TMSNETS_SEQUENCE_DATA if set, else the shipped data folder."""
     return Path(os.environ[ENV]) if os.environ.get(ENV) else DATA_DIR
-FAMILIES = {"balanced": "", "full": "full-"}  # family -> file name prefix
-_NAME = re.compile(r"^(full-)?m(\d+)-set(\d+)\.npy$")
+FAMILIES = {"balanced": "", "early": "early-", "full": "full-"}  # family -> file name prefix
+_NAME = re.compile(r"^(full-|early-)?m(\d+)-set(\d+)\.npy$")
 
 
 def _family_prefix(family: str) -> str:
@@ -36,7 +37,7 @@ def _label(family: str) -> str:
 
 
 def available_sets(data_dir: Path | None = None, family: str = "balanced") -> list[tuple[int, int, Path]]:
-    """(M, set, path) of every shipped set file of `family` (balanced or full), sorted."""
+    """(M, set, path) of every shipped set file of `family` (balanced, early or full), sorted."""
     prefix = _family_prefix(family)
     d = Path(data_dir) if data_dir else sets_dir()
     out = []
@@ -80,7 +81,8 @@ def short(m: int, data_dir: Path | None = None) -> np.ndarray:
 
 def best(m: int, set: int = 0, data_dir: Path | None = None, family: str = "balanced") -> np.ndarray:  # noqa: A002 (the brief's name)
     """The first 2^m points of shipped set `set` of `family`: a prefix of the m16 set for m ≤ 16, of
-    the m20 set for 16 < m ≤ 20 (balanced); "full" sets are 2^16 points whose whole keeps r_16 >= 0.8.
+    the m20 set for 16 < m ≤ 20 (balanced); "early" sets are 2^16 points whose first 256 keep every
+    r_k >= 0.359, "full" sets 2^16 points whose whole keeps r_16 >= 0.8.
     ValueError if m is out of range or the set is not shipped."""
     m, k = int(m), int(set)
     if not 1 <= m <= MAX_M:

@@ -58,7 +58,6 @@ pub const MAX_M: u32 = 20;
 
 /// The version word of `Chain::save` (2: with the floor; 3: with the held levels and every level's floor).
 const VERSION: u64 = 0x5345_514F_5054_0003;
-const VERSION_2: u64 = 0x5345_514F_5054_0002;
 
 /// Weight scale W of one pair at the target's full depth.
 const W: f64 = 10_000.0;
@@ -726,19 +725,18 @@ impl Chain {
     /// A chain from `save`'s words.
     pub fn restore(w: &[u64]) -> Result<Chain> {
         let bad_state = || crate::Error("not a saved sequence-annealing state (wrong version or truncated)".into());
-        if w.len() < 27 || !(w[0] == VERSION || w[0] == VERSION_2) || !(1..=MAX_M as u64).contains(&w[1]) {
+        if w.len() < 27 || w[0] != VERSION || !(1..=MAX_M as u64).contains(&w[1]) {
             return Err(bad_state());
         }
         let m = w[1] as u32;
         let n = 1usize << m;
-        // Version 3 adds the held levels and every level's floor after the full set's floor.
-        let extra = if w[0] == VERSION { 1 + 2 * m as usize } else { 0 };
+        // After the full set's floor: the held levels and every level's floor.
+        let extra = 1 + 2 * m as usize;
         if w.len() < 27 + extra {
             return Err(bad_state());
         }
-        let floors: Option<Vec<u128>> =
-            (extra > 0).then(|| (0..m as usize).map(|k| w[14 + 2 * k] as u128 | (w[15 + 2 * k] as u128) << 64).collect());
-        let mut params = Params {
+        let floors: Vec<u128> = (0..m as usize).map(|k| w[14 + 2 * k] as u128 | (w[15 + 2 * k] as u128) << 64).collect();
+        let params = Params {
             schedule: Schedule { t_hi: f64::from_bits(w[2]), t_lo: f64::from_bits(w[3]), cycle: w[4], focus: f64::from_bits(w[5]) },
             deep: w[6] as u32,
             coarse: w[7] as u32,
@@ -746,11 +744,8 @@ impl Chain {
             grow: w[9],
             aim: w[10] != 0,
             floor: w[11] as u128 | (w[12] as u128) << 64,
-            hold: 0,
+            hold: w[13] as u32,
         };
-        if extra > 0 {
-            params.hold = w[13] as u32;
-        }
         let w = &w[2 + extra..]; // the words after the floors sit where version 1 had them
         let head = 21 + 2 * m as usize;
         if w.len() < head + 2 * n + 1 {
@@ -764,9 +759,7 @@ impl Chain {
             return Err(bad_state());
         }
         let mut c = Chain::new(pts, 0, params)?;
-        if let Some(f) = floors {
-            c.floors = f; // the start's, not the saved points'
-        }
+        c.floors = floors; // the start's, not the saved points'
         check_sequence(&best_pts)?;
         c.rng = Rng::from_state([w[11], w[12], w[13], w[14]]);
         c.moves = w[15];
