@@ -82,7 +82,7 @@ def write_image(mi, img, path: Path) -> None:
 @click.option("--scene", required=True, help="cornell-box, edges, or a Mitsuba XML scene file")
 @click.option("--spp", type=int, required=True, help="samples per pixel (a power of two for the nets)")
 @click.option("--points", default="best", show_default=True,
-              help="best, new, gk08, sobol-owen, random, jittered, sequence, sequence-full, pmj02bn, mitsuba:independent, "
+              help="best, new, gk08, sobol-owen, random, jittered, sequence, sequence-early, sequence-full, pmj02bn, mitsuba:independent, "
                    "mitsuba:stratified, mitsuba:multijitter, mitsuba:ldsampler, mitsuba:orthogonal")
 @click.option("--size", default=None, help="W or WxH (default: 256 for the built-in scenes, the file's film size)")
 @click.option("--seed", type=int, default=0, show_default=True)

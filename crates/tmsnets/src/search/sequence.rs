@@ -1032,8 +1032,8 @@ mod tests {
             prop_assert_eq!(brute_s(&c.best_pts), c.best_s.clone());
             if floor <= s_full {
                 prop_assert!(c.best_s[m as usize - 1] >= floor, "the best state lost the floor");
-                for k in 0..hold as usize {
-                    prop_assert!(c.best_s[k] >= start_s[k], "the best state lost held level {}", k + 1);
+                for (k, (&best, &start)) in c.best_s.iter().zip(&start_s).take(hold as usize).enumerate() {
+                    prop_assert!(best >= start, "the best state lost held level {}", k + 1);
                 }
             }
             prop_assert_eq!(prefix_quality(&c.pts), brute_s(&c.pts));
