@@ -229,6 +229,12 @@ def test_bad_hold_is_refused(tmp_path, args, msg):
     assert res.returncode == 2 and res.stderr.startswith("tmsnets: error:") and msg in res.stderr, res.stderr
 
 
+def test_hold_above_a_shorter_start_is_refused(tmp_path):
+    res = _cli("--m", 6, "--moves", 10, "--start", DATA / "short-m4.npy", "--hold", 5, "-o", "x.npy", cwd=tmp_path)
+    assert res.returncode == 2 and "--hold 5 needs a start of at least 2^5 points, got 16" in res.stderr, res.stderr
+    assert _cli("--m", 6, "--moves", 10, "--start", DATA / "short-m4.npy", "--hold", 4, "-o", "x.npy", cwd=tmp_path).returncode == 0
+
+
 def test_a_floor_not_reached_is_reported(tmp_path):
     # Scrambled Sobol' at m = 5 is far below r_5 = 0.9 (beyond every (0,5,2)-net): the run says so.
     res = _cli("--m", 5, "--moves", 2000, "--floor", "0.9", "-o", tmp_path / "x.npy", "--json")

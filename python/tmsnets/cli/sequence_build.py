@@ -70,6 +70,8 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
         start = read_sequence(start)
         if 1 <= m <= 20 and len(start) > 1 << m:
             raise click.UsageError(f"--start holds {len(start)} points, more than 2^{m}")
+        if hold and 1 << hold > len(start):  # the levels above a shorter start are its random extension's
+            raise click.UsageError(f"--hold {hold} needs a start of at least 2^{hold} points, got {len(start)}")
     t0 = time.monotonic()
     try:
         res = run(m, sets=sets, seed=seed, moves=moves, seconds=seconds, checkpoint=checkpoint, resume=resume,
