@@ -109,7 +109,9 @@ def section_rk(seed: int) -> list[str]:
     refs = {"pmj02bn": sq.baseline("pmj02bn", K, seed), "sobol": sq.baseline("sobol", K),
             "sobol-owen": sq.baseline("sobol-owen", K, seed)}
     shipped = {f"set {k}": sq.best(K, k) for m, k, _ in sq.available_sets() if m == 16}
-    shipped.update({f"full set {k}": sq.best(K, k, family="full") for m, k, _ in sq.available_sets(family="full") if m == 16})
+    for family in ("early", "full"):
+        shipped.update({f"{family} set {k}": sq.best(K, k, family=family)
+                        for m, k, _ in sq.available_sets(family=family) if m == 16})
     lines = []
     if not shipped:
         lines.append("No shipped sets in python/tmsnets/sequence/data: the pmj02 baseline stands in for them below.")
