@@ -20,13 +20,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from ..search.driver import write_atomic
 
 SCENES = ("cornell-box", "edges")
 NETS_FOR_DMIN = ("best", "new", "gk08", "sequence", "sequence-early", "sequence-full", "sobol-owen", "pmj02bn",
@@ -64,13 +64,6 @@ class _Renderer:
             self._scenes[key] = self.mi.load_dict(d)
         img = self.mi.render(self._scenes[key], spp=spp, seed=seed)
         return np.asarray(img, dtype=np.float64)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
 
 
 def _reference(r: _Renderer, scene: str, cfg: dict, cache: Path) -> tuple[np.ndarray, float]:
@@ -151,8 +144,8 @@ def run(out_dir, quick: bool = False, progress=None, **overrides) -> dict:
     t_start, c_start = time.perf_counter(), time.process_time()
 
     def save():
-        _atomic_write(ckpt, json.dumps(done))
-        _atomic_write(timing_file, json.dumps({"wall": spent["wall"] + time.perf_counter() - t_start,
+        write_atomic(ckpt, json.dumps(done))
+        write_atomic(timing_file, json.dumps({"wall": spent["wall"] + time.perf_counter() - t_start,
                                                "cpu": spent["cpu"] + time.process_time() - c_start}))
 
     refs = {}

@@ -141,10 +141,20 @@ class SearchState:
                    nodes=data["nodes"], pruned=data["pruned"], leaves=data["leaves"], seconds=data["seconds"])
 
 
-def save_checkpoint(path: Path, state: SearchState) -> None:
+def write_atomic(path, data: str | bytes) -> None:
+    """Write a file whole or not at all (a checkpoint must survive a kill mid-write): a temporary
+    file beside it, flushed to disk, then renamed over it."""
+    path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(state.to_json()))
+    with open(tmp, "wb") as f:
+        f.write(data.encode() if isinstance(data, str) else data)
+        f.flush()
+        os.fsync(f.fileno())
     os.replace(tmp, path)
+
+
+def save_checkpoint(path: Path, state: SearchState) -> None:
+    write_atomic(path, json.dumps(state.to_json()))
 
 
 def load_checkpoint(path: Path, spec: SearchSpec, total: int) -> SearchState:

@@ -14,7 +14,6 @@ and Ctrl-C stops it cleanly. A lazy solve checkpoints the pairs it has added, an
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -25,6 +24,8 @@ import numpy as np
 
 from tmsnets import _core
 from tmsnets.bounds import least_s_for_r
+
+from .driver import write_atomic
 
 SOLVER = "cadical195"
 SLICE_CONFLICTS = 500  # conflicts per solve call: seconds at most on the 10-million-clause encodings
@@ -152,12 +153,6 @@ def _read_checkpoint(path, question: dict) -> tuple[list[list[int]], int]:
     return pairs, rounds if type(rounds) is int else 0
 
 
-def _write_checkpoint(path, state: dict) -> None:
-    tmp = Path(f"{path}.tmp")
-    tmp.write_text(json.dumps(state) + "\n")
-    os.replace(tmp, path)  # a checkpoint is whole or absent, even if the process dies mid-write
-
-
 def _rounds(pool, solver, cnf, lazy, deadline, progress, t0, load_new, rounds, checkpoint, question, added):
     """Solve; with lazy, add the violated pairs and solve again until none is. (answer, rounds)."""
     while True:
@@ -172,7 +167,7 @@ def _rounds(pool, solver, cnf, lazy, deadline, progress, t0, load_new, rounds, c
         rounds += 1
         if checkpoint:
             added.extend([i, j] for i, j in bad)
-            _write_checkpoint(checkpoint, {**question, "rounds": rounds, "pairs": added})
+            write_atomic(checkpoint, json.dumps({**question, "rounds": rounds, "pairs": added}) + "\n")
         if progress:
             print(f"sat: round {rounds}: {len(bad)} pair{'s' if len(bad) != 1 else ''} violated, now {cnf.pairs[0]} "
                   f"of {cnf.pairs[1]} pairs, {nclauses} clauses, {time.perf_counter() - t0:.0f} s",

@@ -11,7 +11,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 import threading
 import time
 from fractions import Fraction
@@ -22,7 +21,7 @@ import numpy as np
 from .. import _core
 from ..bounds import least_s_for_r
 from ..search import budget
-from ..search.driver import TerminateAsInterrupt
+from ..search.driver import TerminateAsInterrupt, write_atomic
 from .analysis import BITS, as_sequence
 
 CHECKPOINT_VERSION = 3  # 2: the core's state holds the floor; 3: and the held levels
@@ -50,19 +49,10 @@ def check(points: np.ndarray) -> list[int]:
     return [int(s) for s in _core.sequence_prefix_quality(pts)]
 
 
-def _write_atomic(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 def save_checkpoint(path: Path, spec: dict, opt) -> None:
     words = np.asarray(opt.save(), dtype=np.uint64)
     head = json.dumps({"version": CHECKPOINT_VERSION, "spec": spec}).encode()
-    _write_atomic(path, len(head).to_bytes(8, "little") + head + words.tobytes())
+    write_atomic(path, len(head).to_bytes(8, "little") + head + words.tobytes())
 
 
 def load_checkpoint(path: Path, spec: dict):
