@@ -219,6 +219,7 @@ def set_dir(tmp_path_factory):
     for k in range(2):  # a full family of two sets, told apart from the balanced ones by its file names
         np.save(d / f"full-m16-set{k}.npy", sq.baseline("sobol-owen", SEQ_M, 1000 + k))
         np.save(d / f"early-m16-set{k}.npy", sq.baseline("sobol-owen", SEQ_M, 2000 + k))  # and an early one
+    np.save(d / "short-m6.npy", sq.baseline("sobol-owen", 6, 3000))  # and one short sequence
     return d
 
 
@@ -416,6 +417,20 @@ def test_the_early_family_is_its_own_sets(tmp_path, sets_env):
     assert np.array_equal(sx.parse_c_header(header), np.stack([early0, np.load(sets_env / "early-m16-set1.npy")]))
     e = sq.TMSSequenceEngine(set=0, scramble=None, family="early")
     assert np.array_equal(e.random(32), early0[:32] / 2.0**32)
+
+
+def test_the_engine_draws_a_short_sequence_and_no_further(sets_env):
+    short6 = np.load(sets_env / "short-m6.npy")
+    e = sq.TMSSequenceEngine(m=6, scramble=None, family="short")
+    assert np.array_equal(e.random(40), short6[:40] / 2.0**32)
+    with pytest.raises(ValueError, match="2\\^6 = 64 points: 40 drawn"):
+        e.random(25)
+    s = sq.TMSSequenceEngine(m=6, scramble="shift", family="short", seed=5)
+    assert np.array_equal(s.integer_points, (short6.astype(np.uint64) + s.shift) % 2**32)  # every point moved by one shift
+    with pytest.raises(ValueError, match="set must be 0"):
+        sq.TMSSequenceEngine(m=6, set=1, family="short")
+    with pytest.raises(ValueError, match="no short sequence of 2\\^16 points is shipped \\(shipped: m = 6\\)"):
+        sq.TMSSequenceEngine(family="short")
 
 
 def test_cli_without_sets(tmp_path, monkeypatch):

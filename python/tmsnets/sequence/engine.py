@@ -8,7 +8,7 @@ from scipy.stats import qmc
 from .. import _core
 from ..engine import TMSNetEngine
 from .analysis import BITS
-from .sets import best
+from .sets import best, short
 
 SCRAMBLES = ("shift", "owen", None)
 
@@ -28,10 +28,12 @@ class TMSSequenceEngine(TMSNetEngine):
         "shift": a random toroidal shift on the 2^32 grid (Cranley–Patterson; every prefix keeps its
         toroidal minimum distance). "owen": Owen scrambling of the 32 digits (every aligned block stays
         a net, distances change). None: the points as shipped.
-    family : "balanced", "early" or "full"
+    family : "balanced", "early", "full" or "short"
         "balanced" (default): every prefix about as good as the others; "early": the first 256 points
         keep every r_k >= 0.359 (for low sample counts), the longer prefixes a little less; "full": the
-        full 2^16 points keep r_16 >= 0.8 (a good fixed-size net), the prefixes less (see the data README).
+        full 2^16 points keep r_16 >= 0.8 (a good fixed-size net), the prefixes less; "short": the best
+        sequence of exactly 2^m points found (one per m, so set 0), for a sample count that never
+        passes 2^m (see the data README).
     rng, seed : seed of the randomisation, as for scipy's engines.
 
     ``random(n)`` continues the sequence; ``random_base2(k)`` returns the next aligned block of 2^k
@@ -51,7 +53,12 @@ class TMSSequenceEngine(TMSNetEngine):
         # The net engine's draw bookkeeping (_check, reset, fast_forward) is reused; its net is not.
         qmc.QMCEngine.__init__(self, d=d, optimization=optimization, rng=rng)
         self.set, self.m, self.scramble, self.family = int(set), int(m), scramble, family
-        self._base = best(self.m, self.set, family=family)
+        if family == "short":
+            if self.set != 0:
+                raise ValueError(f"the short sequences are one per m: set must be 0, got {self.set}")
+            self._base = short(self.m)
+        else:
+            self._base = best(self.m, self.set, family=family)
         self._draw_shift()
 
     def _draw_shift(self) -> None:
