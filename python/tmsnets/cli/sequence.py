@@ -65,7 +65,7 @@ def _family(full: bool, early: bool) -> str:
               help="json is always {m, bits, set, points} with integer coordinates (and family with --full or --early)")
 @click.option("--integer", is_flag=True, help="32-bit integer coordinates instead of floats (value · 2^-32)")
 @click.option("--short", "short_", is_flag=True,
-              help="the best sequence of exactly 2^m points found (m = 4..8) instead of a prefix of a long set")
+              help="the best sequence of exactly 2^m points found (m = 4..10) instead of a prefix of a long set")
 @click.option("--full", "full", is_flag=True,
               help="a set of the full family: its whole 2^16 points keep r_16 >= 0.8 (a good fixed-size net), the prefixes less")
 @click.option("--early", "early", is_flag=True,

@@ -4,7 +4,7 @@ Three families of long sets: "balanced" (data/m16-set{0..4}.npy, m20-set0.npy), 
 as the others; "early" (data/early-m16-set{0..4}.npy), whose first 256 points are the best 256-point
 sequence found (every r_k >= 0.359 for k <= 8) at a small price in the levels above; and "full"
 (data/full-m16-set{0..4}.npy), whose full 2^16 points stay a good fixed-size net (r_16 >= 0.8) at the
-price of the prefixes; and the best short sequences found, data/short-m{4..8}.npy."""
+price of the prefixes; and the best short sequences found, data/short-m{4..10}.npy."""
 from __future__ import annotations
 
 import os
@@ -64,7 +64,7 @@ _SHORT = re.compile(r"^short-m(\d+)\.npy$")
 
 
 def short(m: int, data_dir: Path | None = None) -> np.ndarray:
-    """The best sequence of exactly 2^m points found (data/short-m{m}.npy; m = 4..8), for a sample count
+    """The best sequence of exactly 2^m points found (data/short-m{m}.npy; m = 4..10), for a sample count
     that never grows past 2^m: a prefix of a longer set is a worse sequence of 2^m points, since it also
     serves every longer prefix. ValueError if none is shipped for this m."""
     m = int(m)
