@@ -481,6 +481,14 @@ def test_comparison_writes_table_and_figures(tmp_path, sets_env):
     assert len(d["WD"]) == 2 and d["WD"][1] == pytest.approx(_qmc.discrepancy(pts, method="WD"), rel=1e-9)
     assert d["L2-star"][1] == pytest.approx(_qmc.discrepancy(pts, method="L2-star"), rel=1e-9)
     assert "| sequence | WD k=4 | WD k=8 | L2-star k=4 | L2-star k=8 |" in md
+    # the short sequences' table: smallest r_k over k = 1..6 by brute force over pairs, for the short
+    # sequence and for the best balanced set's first 64 points
+    def smallest_r(pts):
+        lst = [tuple(map(int, q)) for q in pts[:64]]
+        return min(brute_min_d2(lst[: 2**k], 32)[0] * 2**k / 2.0**64 * math.sqrt(3) / 2 for k in range(1, 7))
+    short6 = smallest_r(np.load(sets_env / "short-m6.npy"))
+    best6 = max(smallest_r(np.load(sets_env / f"m16-set{k}.npy")) for k in range(5))
+    assert f"| 64 | {short6:.3f} | {best6:.3f} |" in md
 
 
 # --- the shipped sets (fails until the five m16 sets are in python/tmsnets/sequence/data) ----------

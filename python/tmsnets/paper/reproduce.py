@@ -185,7 +185,8 @@ def reproduce(out: Path, max_m: int = 20, progress=print, experiment: bool = Tru
                      "text": "r_k = d_min^2 · n · √3/2 (the fraction of the hexagonal packing bound) of the first "
                              "n = 2^k points of the shipped sequences, against pmj02, pmj02bn, Sobol' (plain and "
                              "Owen-scrambled) and the catalog's fixed-size net read as a sequence (whose prefixes "
-                             "are not nets), and the worst d_min·√n over every prefix."})
+                             "are not nets), and the worst d_min·√n over every prefix; last, for sample counts "
+                             "that never pass 2^M, the best short sequences found against the long sets' prefixes."})
 
     if render:
         from . import render as render_exp  # Mitsuba is an optional extra: imported only when it is run

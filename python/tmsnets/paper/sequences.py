@@ -14,7 +14,7 @@ from ..discrepancy import discrepancies
 from ..sequence.analysis import BITS, analyze_sequence
 from ..sequence.baselines import baseline
 from ..sequence.order import NotOrderable, order_net
-from ..sequence.sets import available_sets, load_set
+from ..sequence.sets import available_sets, available_shorts, load_set, short
 from .figures import periodogram, plt, radial_stats
 
 SPECTRUM_GRID = 10  # prefixes are drawn on a 2^10 × 2^10 grid for their periodograms
@@ -204,6 +204,35 @@ def ordered_catalog(max_m: int = 11) -> str:
             "rectangular, so r halves at each level below the full net.\n\n" + "\n".join(lines) + "\n")
 
 
+def short_rows(max_m: int = 16, seed: int = 0) -> list[dict]:
+    """For each shipped short sequence of 2^M points (M <= max_m): its smallest r_k over k = 1..M, against
+    the first 2^M points of the best shipped set of each family and of pmj02bn and Sobol' (the same
+    smallest r_k over k = 1..M). What a renderer that never passes 2^M samples gains by taking it."""
+    def smallest(pts, m):
+        return min(analyze_sequence(np.ascontiguousarray(pts[: 2**m])).r[1: m + 1])
+    families = {f: [load_set(p) for mm, _, p in available_sets(family=f) if mm == 16] for f in ("balanced", "early")}
+    out = []
+    for m in (m for m in available_shorts() if m <= max_m):
+        row = {"m": m, "short": smallest(short(m), m)}
+        for f, ss in families.items():
+            row[f] = max((smallest(p, m) for p in ss), default=None)
+        for name in ("pmj02bn", "sobol"):
+            row[name] = smallest(baseline(name, m, seed), m)
+        out.append(row)
+    return out
+
+
+def short_markdown(rows_: list[dict]) -> str:
+    cols = ("short", "balanced", "early", "pmj02bn", "sobol")
+    lines = ["| 2^M points | best short sequence | best balanced set's prefix | best early set's prefix | pmj02bn | Sobol' |",
+             "|---|---|---|---|---|---|"]
+    for r in rows_:
+        lines.append(f"| {2**r['m']} | " + " | ".join("—" if r[c] is None else f"{r[c]:.3f}" for c in cols) + " |")
+    return ("For a sample count that never passes 2^M: the smallest r_k over k = 1..M of the best 2^M-point "
+            "sequence found (`tmsnets sequence best --m M --short`) against the first 2^M points of the best "
+            "shipped 2^16-point set of each family, pmj02bn and Sobol'.\n\n" + "\n".join(lines) + "\n")
+
+
 def compare(out_dir, max_k: int = 16, seed: int = 0, spectrum_ks=(8, 10, 12), progress=None) -> dict:
     """Write sequence_rk.md, sequence_rk.png and sequence_spectra.png to `out_dir`; return the rows and paths."""
     out = Path(out_dir)
@@ -215,7 +244,7 @@ def compare(out_dir, max_k: int = 16, seed: int = 0, spectrum_ks=(8, 10, 12), pr
     errs = integration_errors(seqs)
     md.write_text("# Progressive (0,2)-sequences: r_k of every power-of-two prefix\n\n" + markdown(table)
                   + "\n" + discrepancy_markdown(drows) + "\n" + errors_markdown(errs) + "\n"
-                  + ordered_catalog(min(11, max_k)))
+                  + ordered_catalog(min(11, max_k)) + "\n" + short_markdown(short_rows(max_k, seed)))
     paths = [md, _figure_rk(table, out / "sequence_rk.png"),
              _figure_spectra({n: p for n, p in seqs.items()
                               if not n.startswith("tmsnets") or n.endswith(" set 0")},

@@ -63,13 +63,19 @@ def load_set(path) -> np.ndarray:
 _SHORT = re.compile(r"^short-m(\d+)\.npy$")
 
 
+def available_shorts(data_dir: Path | None = None) -> dict[int, Path]:
+    """M -> path of every shipped short sequence file (short-m{M}.npy), in order of M."""
+    d = Path(data_dir) if data_dir else sets_dir()
+    have = {int(mt.group(1)): p for p in (d.glob("short-m*.npy") if d.is_dir() else []) if (mt := _SHORT.match(p.name))}
+    return dict(sorted(have.items()))
+
+
 def short(m: int, data_dir: Path | None = None) -> np.ndarray:
     """The best sequence of exactly 2^m points found (data/short-m{m}.npy; m = 4..10), for a sample count
     that never grows past 2^m: a prefix of a longer set is a worse sequence of 2^m points, since it also
     serves every longer prefix. ValueError if none is shipped for this m."""
     m = int(m)
-    d = Path(data_dir) if data_dir else sets_dir()
-    have = {int(mt.group(1)): p for p in (d.glob("short-m*.npy") if d.is_dir() else []) if (mt := _SHORT.match(p.name))}
+    have = available_shorts(data_dir)
     if m not in have:
         raise ValueError(f"no short sequence of 2^{m} points is shipped (shipped: "
                          f"{', '.join(f'm = {k}' for k in sorted(have)) or 'none'})")
