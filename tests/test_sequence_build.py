@@ -480,7 +480,7 @@ def test_short_sequences_are_sequences_with_the_recorded_prefix_d2(path):
     assert recorded["r"] == [round(v, 4) for v in r_values(s)]
     now, best = best_xor_chain(p)
     assert sorted(now) == best  # in its best prefix order too
-    if m == 6:  # the data README's claim: 64 points with every r_k >= 0.5
+    if m in (6, 7):  # the data README's claim: 64 and 128 points with every r_k >= 0.5
         assert min(r_values(s)) >= 0.5
 
 
