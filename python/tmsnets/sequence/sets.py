@@ -78,7 +78,7 @@ def short(m: int, data_dir: Path | None = None) -> np.ndarray:
     have = available_shorts(data_dir)
     if m not in have:
         raise ValueError(f"no short sequence of 2^{m} points is shipped (shipped: "
-                         f"{', '.join(f'm = {k}' for k in sorted(have)) or 'none'})")
+                         f"{', '.join(f'm = {k}' for k in have) or 'none'})")
     a = load_set(have[m])
     if len(a) != 2**m:
         raise ValueError(f"{have[m]}: holds {len(a)} points, not 2^{m}")
