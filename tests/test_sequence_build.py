@@ -235,6 +235,35 @@ def test_hold_above_a_shorter_start_is_refused(tmp_path):
     assert _cli("--m", 6, "--moves", 10, "--start", DATA / "short-m4.npy", "--hold", 4, "-o", "x.npy", cwd=tmp_path).returncode == 0
 
 
+def test_kept_levels_stay_above_their_floors(tmp_path):
+    # --keep K:R is a staircase of floors: from the shipped 256-point sequence extended to 2^10 points, levels
+    # 1..4 stay at r_k >= 0.4 and 5..8 at >= 0.3 (recomputed by brute force), where a free run drops to 0.26.
+    from tmsnets.sequence.build import floor_s
+    short = DATA / "short-m8.npy"
+    res = _cli("--m", 10, "--moves", 200_000, "--seed", 6, "--start", short, "--keep", "8:0.3", "--keep", "4:0.4",
+               "-o", tmp_path / "kept.npy", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["results"][0]["keep_met"] is True and "warning" not in res.stderr
+    kept = np.load(tmp_path / "kept.npy")
+    assert is_sequence_slow(kept)
+    for k in range(1, 9):
+        assert prefix_d2_brute(kept, k) << k >= floor_s("0.4" if k <= 4 else "0.3"), k
+    free = build(10, moves=200_000, seed=6, progress=False, start=np.load(short))[0]
+    assert min(free["r"][:8]) < 0.3
+
+
+@pytest.mark.parametrize("spec", ["8", "x:0.3", "8:", "8:1.5", "0:0.3", "6:0.3"])
+def test_bad_keep_is_refused(tmp_path, spec):
+    res = _cli("--m", 5, "--moves", 10, "--keep", spec, "-o", "x.npy", cwd=tmp_path)
+    assert res.returncode == 2 and res.stderr.startswith("tmsnets: error:") and "--keep takes K:R" in res.stderr, res.stderr
+
+
+def test_a_keep_floor_not_reached_is_reported(tmp_path):
+    res = _cli("--m", 5, "--moves", 2000, "--keep", "5:0.9", "-o", tmp_path / "x.npy", "--json")
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["results"][0]["keep_met"] is False and "misses the --keep floor" in res.stderr
+
+
 def test_a_floor_not_reached_is_reported(tmp_path):
     # Scrambled Sobol' at m = 5 is far below r_5 = 0.9 (beyond every (0,5,2)-net): the run says so.
     res = _cli("--m", 5, "--moves", 2000, "--floor", "0.9", "-o", tmp_path / "x.npy", "--json")

@@ -37,7 +37,7 @@ pub struct PySequenceOptimizer {
 impl PySequenceOptimizer {
     /// Options (keywords, None for the default): t_hi, t_lo, cycle, focus, deep, coarse,
     /// from_level, grow, aim, floor (the smallest s_M the full set keeps, an int), hold (the first
-    /// levels kept at least at the start's s_k).
+    /// levels kept at least at the start's s_k), keep (a list: the least s_k of level k = 1, 2, ..., ints).
     #[new]
     /// `start`: a (0,2)-sequence of 2^m points (uint32 (2^m, 2)) every set starts from, instead of
     /// Sobol' scrambled per set; `start_scramble` leading digits of it Owen-scrambled per set.
@@ -62,6 +62,7 @@ impl PySequenceOptimizer {
             aim: o.get("aim", d.aim)?,
             floor: o.get("floor", d.floor)?,
             hold: o.get("hold", d.hold)?,
+            keep: o.get("keep", d.keep)?,
         };
         o.done()?;
         let start = start.map(|a| from_array(&a)).transpose()?;

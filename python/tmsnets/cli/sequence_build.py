@@ -22,6 +22,23 @@ def _out_path(pattern: str, k: int, sets: int) -> Path:
     return p if sets == 1 else p.with_name(f"{p.stem}-set{k}{p.suffix}")
 
 
+def _keep_floors(specs, m: int) -> list[int] | None:
+    """--keep K:R, ...: the least s_k of each level k = 1..max K (the largest R among the specs covering k)."""
+    floors: list[int] = []
+    for spec in specs:
+        k, sep, r = spec.partition(":")
+        try:
+            k = int(k)
+            f = floor_s(r)
+        except (ValueError, ArithmeticError):
+            raise click.UsageError(f"--keep takes K:R, a level K and a decimal R in (0, 1), got {spec!r}") from None
+        if not sep or not 1 <= k <= m:
+            raise click.UsageError(f"--keep takes K:R with K in 1..{m}, got {spec!r}")
+        floors += [0] * (k - len(floors))
+        floors[:k] = [max(a, f) for a in floors[:k]]
+    return floors or None
+
+
 @click.command("build")
 @click.option("--m", type=int, required=True, help="2^m points (1..20)")
 @click.option("--sets", type=int, default=1, show_default=True, help="independent sets (one chain each)")
@@ -47,9 +64,12 @@ def _out_path(pattern: str, k: int, sets: int) -> Path:
 @click.option("--hold", type=int, default=None,
               help="keep the first HOLD levels' r_k at least the start's (with --start: a good short sequence "
                    "stays the prefix while the levels above it are annealed)")
+@click.option("--keep", multiple=True, metavar="K:R",
+              help="keep every level k <= K at r_k >= R (repeatable, e.g. --keep 8:0.35 --keep 12:0.15: a staircase "
+                   "of floors below the start's values, which leaves the prefix room to move where --hold does not)")
 @click.option("-o", "--output", required=True, help="FILE.npy (uint32 (2^m, 2)); with several sets '{set}' in FILE, or -set<k> is appended")
 @click.option("--json", "as_json", is_flag=True, help="print the result (per set: r_k, moves, files) as JSON")
-def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_hi, t_lo, coarse, grow, start, start_scramble, floor, hold, output, as_json):
+def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_hi, t_lo, coarse, grow, start, start_scramble, floor, hold, keep, output, as_json):
     """Anneal progressive (0,2)-sequences: every power-of-two prefix a (0,k,2)-net with large minimum distance."""
     if moves is not None and seconds is not None:
         raise click.UsageError("give --moves or --seconds, not both")
@@ -65,6 +85,7 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
         raise click.UsageError(f"--hold must be in 0..{m}, got {hold}")
     if hold and start is None:
         raise click.UsageError("--hold keeps levels of a given sequence: it needs --start")
+    keep_values = _keep_floors(keep, m)
     set_threads(threads)
     if start is not None:
         start = read_sequence(start)
@@ -75,7 +96,8 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
     t0 = time.monotonic()
     try:
         res = run(m, sets=sets, seed=seed, moves=moves, seconds=seconds, checkpoint=checkpoint, resume=resume,
-                  cycle=cycle, t_hi=t_hi, t_lo=t_lo, coarse=coarse, grow=grow, start=start, start_scramble=start_scramble, floor=floor_value, hold=hold)
+                  cycle=cycle, t_hi=t_hi, t_lo=t_lo, coarse=coarse, grow=grow, start=start, start_scramble=start_scramble, floor=floor_value, hold=hold,
+                  keep=keep_values)
     except Interrupted as e:  # the checkpoint is written; say how to go on, then exit 130
         click.echo(f"tmsnets: {e}", err=True)
         raise
@@ -91,6 +113,11 @@ def build(m, sets, moves, seconds, seed, threads, checkpoint, resume, cycle, t_h
             summary[-1]["floor_met"] = r["s"][-1] >= floor_value
             if not summary[-1]["floor_met"]:
                 click.echo(f"tmsnets: warning: set {r['set']} did not reach the floor (r_{m} = {r['r'][-1]:.4f} < {floor})", err=True)
+        if keep_values:
+            missed = [k + 1 for k, f in enumerate(keep_values) if r["s"][k] < f]
+            summary[-1]["keep_met"] = not missed
+            if missed:
+                click.echo(f"tmsnets: warning: set {r['set']} misses the --keep floor at level(s) {missed}", err=True)
     if as_json:
         click.echo(json.dumps({"m": m, "sets": sets, "seed": seed, "seconds": round(secs, 1), "results": summary}, indent=1))
     else:

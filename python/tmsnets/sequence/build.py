@@ -25,7 +25,7 @@ from ..search.driver import TerminateAsInterrupt, write_atomic
 from .analysis import BITS, as_sequence
 
 CHECKPOINT_VERSION = 3  # 2: the core's state holds the floor; 3: and the held levels
-PARAM_NAMES = ("t_hi", "t_lo", "cycle", "focus", "deep", "coarse", "from_level", "grow", "aim", "floor", "hold")
+PARAM_NAMES = ("t_hi", "t_lo", "cycle", "focus", "deep", "coarse", "from_level", "grow", "aim", "floor", "hold", "keep")
 R_SCALE = math.sqrt(3) / 2 / 2.0**64
 
 

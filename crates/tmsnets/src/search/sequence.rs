@@ -89,11 +89,15 @@ pub struct Params {
     /// level, as `floor` is for the full set), so a good short sequence stays the prefix while the
     /// levels above it are annealed. Held levels are in the energy from the start (0: none).
     pub hold: u32,
+    /// A floor per level: keep[k − 1] is the least s_k level k keeps (merged with the held levels'
+    /// and the full set's; missing or 0: none). Floors below the start's leave the prefix room to
+    /// move, which a held annealed prefix lacks: its next levels have nowhere to go.
+    pub keep: Vec<u128>,
 }
 
 impl Default for Params {
     fn default() -> Self {
-        Params { schedule: Schedule { t_hi: 0.01, t_lo: 0.0003, cycle: 2_000_000, focus: 0.9 }, deep: 8, coarse: 6, from: 1, grow: 0, aim: false, floor: 0, hold: 0 }
+        Params { schedule: Schedule { t_hi: 0.01, t_lo: 0.0003, cycle: 2_000_000, focus: 0.9 }, deep: 8, coarse: 6, from: 1, grow: 0, aim: false, floor: 0, hold: 0, keep: Vec::new() }
     }
 }
 
@@ -354,8 +358,14 @@ impl Chain {
             bail!("the levels held must be at most {m}, got {}", params.hold);
         }
         let start_s = prefix_quality(&pts);
+        if params.keep.len() > m as usize {
+            bail!("floors are given for {} levels, but there are {m}", params.keep.len());
+        }
         let mut floors: Vec<u128> = (1..=m).map(|k| if k <= params.hold { start_s[k as usize - 1] } else { 0 }).collect();
         floors[m as usize - 1] = floors[m as usize - 1].max(params.floor);
+        for (f, &kf) in floors.iter_mut().zip(&params.keep) {
+            *f = (*f).max(kf);
+        }
         let mut c = Chain {
             to: m,
             depth_cdf: Vec::new(),
@@ -437,7 +447,9 @@ impl Chain {
 
     /// The first move of the stage whose last level is k (see `Params::grow`).
     fn stage_start(&self, k: u32) -> u64 {
-        let k0 = self.params.from.max(2).max(self.params.hold).min(self.m);
+        // Every level with a floor (the held ones, those kept) is in the energy from the start.
+        let floored = self.floors.iter().rposition(|&f| f > 0).map_or(0, |i| i as u32 + 1);
+        let k0 = self.params.from.max(2).max(floored).min(self.m);
         // With a floor every level is in the energy from the start: a growth stage without level M
         // would leave the full set unguarded, and it could not climb back to the floor.
         if self.params.grow == 0 || self.floors[self.m as usize - 1] > 0 || k <= k0 {
@@ -745,6 +757,7 @@ impl Chain {
             aim: w[10] != 0,
             floor: w[11] as u128 | (w[12] as u128) << 64,
             hold: w[13] as u32,
+            keep: Vec::new(), // merged into the saved floors
         };
         let w = &w[2 + extra..]; // the words after the floors sit where version 1 had them
         let head = 21 + 2 * m as usize;
@@ -1008,8 +1021,10 @@ mod tests {
             let floor = s_full * ((seed >> 8) % 5) as u128 / 2;
             // Hold none, some or all of the levels at the start's s_k.
             let hold = ((seed >> 16) % (m as u64 + 1)) as u32;
-            let params = Params { schedule: Schedule { t_hi: 0.5, t_lo: 0.01, cycle: 97, focus: 0.6 }, deep: 6, coarse, from: 1 + (seed % m as u64) as u32, grow: seed % 3, aim: seed % 2 == 1, floor, hold };
             let start_s = prefix_quality(&start(m, seed));
+            // Keep none, some or all of the levels at 3/4 of the start's s_k (met at the start).
+            let keep: Vec<u128> = start_s.iter().take(((seed >> 24) % (m as u64 + 1)) as usize).map(|s| s * 3 / 4).collect();
+            let params = Params { schedule: Schedule { t_hi: 0.5, t_lo: 0.01, cycle: 97, focus: 0.6 }, deep: 6, coarse, from: 1 + (seed % m as u64) as u32, grow: seed % 3, aim: seed % 2 == 1, floor, hold, keep: keep.clone() };
             let mut c = Chain::new(start(m, seed), seed, params).unwrap();
             let stop = AtomicBool::new(false);
             for _ in 0..steps {
@@ -1034,6 +1049,9 @@ mod tests {
                 prop_assert!(c.best_s[m as usize - 1] >= floor, "the best state lost the floor");
                 for (k, (&best, &start)) in c.best_s.iter().zip(&start_s).take(hold as usize).enumerate() {
                     prop_assert!(best >= start, "the best state lost held level {}", k + 1);
+                }
+                for (k, (&best, &f)) in c.best_s.iter().zip(&keep).enumerate() {
+                    prop_assert!(best >= f, "the best state lost the floor of level {}", k + 1);
                 }
             }
             prop_assert_eq!(prefix_quality(&c.pts), brute_s(&c.pts));
