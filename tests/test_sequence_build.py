@@ -252,6 +252,26 @@ def test_kept_levels_stay_above_their_floors(tmp_path):
     assert min(free["r"][:8]) < 0.3
 
 
+def test_the_staircase_script_keeps_its_floors_and_the_held_prefix(tmp_path):
+    # scripts/sequence-staircase.sh (the early and balanced families' recipe) at a few moves per stage:
+    # 2^16 points, a (0,2)-sequence (counted), short-m8's eight levels kept (brute force), and every level
+    # below each stage at least the floor the stage printed.
+    import os
+    from tmsnets.sequence.build import floor_s
+    script = Path(__file__).resolve().parents[1] / "scripts" / "sequence-staircase.sh"
+    env = dict(os.environ, TMSNETS=f"{sys.executable} -m tmsnets", PYTHON=sys.executable, MOVES="20000 20000 20000")
+    res = subprocess.run(["bash", script, "t", "5", DATA / "short-m8.npy"], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    p, short8 = np.load(tmp_path / "t-16.npy"), np.load(DATA / "short-m8.npy")
+    assert p.shape == (1 << 16, 2) and is_sequence_slow(p)
+    for k in range(1, 9):
+        assert prefix_d2_brute(p, k) >= prefix_d2_brute(short8, k), k
+    s = [int(v) for v in _core.sequence_prefix_quality(p)]
+    last = [line for line in res.stdout.splitlines() if " M=16 " in line][-1]  # the stage that was kept
+    top, floor = last.split(" keep ")[1].split()[0].split(":")
+    assert int(top) == 14 and all(s[k] >= floor_s(floor) for k in range(14))
+
+
 @pytest.mark.parametrize("spec", ["8", "x:0.3", "8:", "8:1.5", "0:0.3", "6:0.3"])
 def test_bad_keep_is_refused(tmp_path, spec):
     res = _cli("--m", 5, "--moves", 10, "--keep", spec, "-o", "x.npy", cwd=tmp_path)
