@@ -50,6 +50,14 @@ def net_from_options(construction: str | None, m: int | None, s: int, matrices: 
     return tn.construction(construction, m, s)
 
 
+def write_text(text: str, output: str | None) -> None:
+    """A command's whole output: to --output when given, else to stdout as it is."""
+    if output:
+        Path(output).write_text(text)
+    else:
+        click.echo(text, nl=False)
+
+
 def emit_result(result: dict, output: str | None, as_json: bool, summary: str, write: bool = True) -> None:
     """Write a result's JSON to --output (unless the caller wrote it), then print it whole (--json) or its
     one-line summary."""

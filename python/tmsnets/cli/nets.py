@@ -12,7 +12,7 @@ from tmsnets import bounds, catalog, randomize
 from tmsnets.discrepancy import discrepancies
 from tmsnets.io import export as matrix_export, points as pointsio
 
-from .common import POINT_FORMATS, net_from_options, progress
+from .common import POINT_FORMATS, net_from_options, progress, write_text
 from .sequence import analyze_sequence_file
 
 
@@ -108,10 +108,7 @@ def export(construction, m, s, matrices, fmt, output):
     if net.matrices is None:
         raise click.UsageError(f"'{net.name}' is a permutation net: it has no generator matrices (use `points`)")
     text = matrix_export.render(net.m, [list(c) for c in net.matrices], fmt, name=net.name)
-    if output:
-        Path(output).write_text(text)
-    else:
-        click.echo(text, nl=False)
+    write_text(text, output)
 
 
 @click.command("constructions")
@@ -142,19 +139,13 @@ def best(m, s, fmt, integer, as_json, output):
                 out["z"] = catalog.decode_y(e["z_zlib"])
         out["packing_fraction"] = bounds.packing_fraction(e["d2"], m, s)
         text = json.dumps(out) + "\n"
-        if output:
-            Path(output).write_text(text)
-        else:
-            click.echo(text, nl=False)
+        write_text(text, output)
         return
     if fmt == "matrices":
         if e["kind"] != "matrix":
             raise click.UsageError(f"the best m={m} net is a permutation net: it has no generator matrices")
         text = matrix_export.render(m, e["matrices"], "json", name=f"best-m{m}")
-        if output:
-            Path(output).write_text(text)
-        else:
-            click.echo(text, nl=False)
+        write_text(text, output)
         return
     pts = catalog.entry_points(e)
     pointsio.write_points(pts, m, fmt, output if output else sys.stdout, integer)

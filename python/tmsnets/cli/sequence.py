@@ -12,6 +12,7 @@ from tmsnets.io import points as pointsio
 from tmsnets import catalog
 from tmsnets.sequence import BITS, EXPORT_FORMATS, analyze_sequence, best, export, read_sequence, short
 
+from .common import write_text
 from .sequence_build import build as build_command
 
 POINT_FORMATS = ("txt", "csv", "npy", "json")
@@ -86,10 +87,7 @@ def best_cmd(m, set_, fmt, integer, short_, full, early, output):
         if family != "balanced":
             doc["family"] = family
         text = json.dumps(doc) + "\n"
-        if output:
-            Path(output).write_text(text)
-        else:
-            click.echo(text, nl=False)
+        write_text(text, output)
         return
     pointsio.write_points(pts, BITS, fmt, output if output else sys.stdout, integer)
 
