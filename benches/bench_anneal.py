@@ -25,6 +25,7 @@ from scipy.spatial import cKDTree
 
 import tmsnets as tn
 from tmsnets import _core, catalog
+from report import emit
 
 
 def rate(fn, seconds):
@@ -89,10 +90,7 @@ def main(argv=None):
         out.append(f"| {name} | {s} | {m} | {moves:.3g} | {'' if moved is None else f'{moved:.3g}'} | {kd:.3g} | "
                    f"{tm:.3g} | {moves / kd:.3g} | {moves / tm:.3g} |")
     text = "\n".join(out) + "\n"
-    print(text)
-    if args.out:
-        with open(args.out, "a") as f:
-            f.write(text)
+    emit(text, args.out)
 
 
 if __name__ == "__main__":

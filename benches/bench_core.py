@@ -40,13 +40,10 @@ import scipy
 from scipy.spatial import cKDTree
 
 import tmsnets as tn
+from report import log
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
-
-
-def log(*a):
-    print(*a, file=sys.stderr, flush=True)
 
 
 # ----------------------------------------------------------------------------- timing helpers

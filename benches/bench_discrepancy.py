@@ -28,12 +28,9 @@ from scipy.stats import qmc
 
 import tmsnets as tn
 from tmsnets.discrepancy import METHODS, discrepancies, discrepancy_direct
+from report import log
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-
-
-def log(*a):
-    print(*a, file=sys.stderr, flush=True)
 
 
 def timed(f, repeat, cpu=False):

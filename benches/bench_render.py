@@ -30,14 +30,11 @@ import time
 from pathlib import Path
 
 import numpy as np
+from report import emit, log
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 POINTS = ("best", "sobol-owen", "random", "mitsuba:independent")
-
-
-def log(*a):
-    print(*a, file=sys.stderr, flush=True)
 
 
 def loadavg() -> str:
@@ -145,10 +142,7 @@ def main() -> int:
     speed = bench_speed(args.size, args.spp, args.repeats)
     res = None if args.quick and args.experiment is None else experiment_ratios(args.experiment or Path("paper-out/render"))
     text = report(speed, res, args, time.time() - t0)
-    print(text)
-    if args.out:
-        with open(args.out, "a") as f:
-            f.write(text)
+    emit(text, args.out)
     return 0
 
 

@@ -18,6 +18,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from report import emit
 
 CLI = [sys.executable, "-m", "tmsnets"]
 
@@ -64,7 +65,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=2)
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", default=None, help="append the Markdown section to this file")
     ap.add_argument("--only", default=None, help="run only the cases whose label contains this text (comma-separated)")
     a = ap.parse_args()
     load = open("/proc/loadavg").read().split()[:3]
@@ -87,10 +88,7 @@ def main():
             print(lines[-1], file=sys.stderr, flush=True)
     lines.append(f"\nload after: {' '.join(open('/proc/loadavg').read().split()[:3])}")
     text = "\n".join(lines) + "\n"
-    if a.out:
-        with open(a.out, "a") as f:
-            f.write(text)
-    print(text)
+    emit(text, a.out)
 
 
 if __name__ == "__main__":

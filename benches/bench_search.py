@@ -17,6 +17,7 @@ import platform
 import subprocess
 import sys
 import time
+from report import emit
 
 CLI = [sys.executable, "-m", "tmsnets", "search"]
 
@@ -36,7 +37,7 @@ def invertible_count(m):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", default=None, help="append the Markdown section to this file")
     a = ap.parse_args()
     cases = [("matrix t=0", ["matrix", "--m", m], 2 ** (m * (m - 1))) for m in range(3, 7 if a.quick else 8)]
     cases += [("matrix t=0, floor 1", ["matrix", "--m", m, "--floor", 1], 2 ** (m * (m - 1))) for m in range(3, 7)]
@@ -61,9 +62,7 @@ def main():
     lines.append("")
     lines.append(f"load after: {open('/proc/loadavg').read().split()[:3]}")
     text = "\n".join(lines) + "\n"
-    if a.out:
-        open(a.out, "w").write(text)
-    print(text)
+    emit(text, a.out)
 
 
 if __name__ == "__main__":

@@ -29,10 +29,7 @@ from scipy.spatial import cKDTree
 
 import tmsnets as tn
 from tmsnets import sequence as sq
-
-
-def log(*a):
-    print(*a, file=sys.stderr, flush=True)
+from report import emit, log
 
 
 def cpu() -> float:
@@ -140,7 +137,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seed", type=int, default=0, help="seed of the pmj02bn and Owen baselines")
-    ap.add_argument("--out", default=None)
+    ap.add_argument("--out", default=None, help="append the Markdown section to this file")
     a = ap.parse_args(argv)
     load = open("/proc/loadavg").read().split()[:3] if os.path.exists("/proc/loadavg") else ["?"]
     head = [f"## Progressive (0,2)-sequences: analysis time and r_k against pmj02bn and Sobol' ({time.strftime('%Y-%m-%d')})",
@@ -149,10 +146,7 @@ def main(argv=None) -> int:
             "(the machine is shared: wall times are inflated by the load; CPU time is the process's user + system time).",
             ""]
     text = "\n".join(head + section_timing(a.repeats) + [""] + section_rk(a.seed)) + "\n"
-    print(text)
-    if a.out:
-        with open(a.out, "a") as f:
-            f.write("\n" + text)
+    emit("\n" + text, a.out)
     return 0
 
 

@@ -20,12 +20,9 @@ import time
 
 from tmsnets import _core
 from tmsnets.search import driver
+from report import emit, log
 
 PROOFS = [(4, "0.8", 5), (4, "0.75", 7), (5, "0.7", 6), (6, "0.7", 6)]
-
-
-def log(*a):
-    print(*a, file=sys.stderr, flush=True)
 
 
 def timed(fn):
@@ -38,7 +35,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--levels", type=int, default=20)
     ap.add_argument("--scan-up-to", type=int, default=16, help="the scan is O(n^2): stop it at this level")
-    ap.add_argument("--out")
+    ap.add_argument("--out", help="append the Markdown section to this file")
     a = ap.parse_args()
     lines = [f"`python benches/bench_sequence_bound.py --levels {a.levels} --scan-up-to {a.scan_up_to}` on "
              f"{platform.machine()}, {os.cpu_count()} CPUs, load average {' '.join(f'{v:.2f}' for v in os.getloadavg())} at the start.", "",
@@ -68,10 +65,7 @@ def main() -> int:
                      f"{st['shards']} | {t:.2f} | {st['threads']} |")
         log(lines[-1])
     text = "\n".join(lines) + "\n"
-    print(text)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(text)
+    emit(text, a.out)
     return 0
 
 

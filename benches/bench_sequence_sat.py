@@ -22,13 +22,10 @@ import sys
 import time
 
 from tmsnets.search import sat
+from report import emit, log
 
 QUICK = [(4, "0.8", 5), (4, "0.75", 7), (5, "0.7", 6), (6, "0.7", 6), (4, "0.72", 8), (5, "0.65", 8)]
 LONG = [(4, "0.7", 9), (5, "0.62", 9), (6, "0.6", 8), (8, "0.5", 8)]
-
-
-def log(*a):
-    print(*a, file=sys.stderr, flush=True)
 
 
 def branch_and_bound(m, r, cells, limit):
@@ -47,7 +44,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--bb-seconds", type=float, default=300)
     ap.add_argument("--long", action="store_true")
-    ap.add_argument("--out")
+    ap.add_argument("--out", help="append the Markdown section to this file")
     a = ap.parse_args()
     lines = [f"`python benches/bench_sequence_sat.py --bb-seconds {a.bb_seconds:g}{' --long' if a.long else ''}` on "
              f"{platform.machine()}, {os.cpu_count()} CPUs, load average {' '.join(f'{v:.2f}' for v in os.getloadavg())} at the start.", "",
@@ -70,10 +67,7 @@ def main() -> int:
                      f"{lazy.seconds:.2f} | {lazy.seconds / res.seconds:.2f}× |")
         log(lines[-1])
     text = "\n".join(lines) + "\n"
-    print(text)
-    if a.out:
-        with open(a.out, "w") as f:
-            f.write(text)
+    emit(text, a.out)
     return 0
 
 
