@@ -11,7 +11,6 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import threading
 import time
 from fractions import Fraction
 from pathlib import Path
@@ -21,7 +20,7 @@ import numpy as np
 from .. import _core
 from ..bounds import least_s_for_r
 from ..search import budget
-from ..search.driver import TerminateAsInterrupt, write_atomic
+from ..search.driver import StopOnSigint, call_in_thread, write_atomic
 from .analysis import BITS, as_sequence
 
 CHECKPOINT_VERSION = 3  # 2: the core's state holds the floor; 3: and the held levels
@@ -72,38 +71,6 @@ def load_checkpoint(path: Path, spec: dict):
     return _core.SequenceOptimizer.restore(words.tolist())
 
 
-def _run_in_thread(stop, fn, *args):
-    """Run fn in a thread and wait in short steps, so that the main thread takes Ctrl-C at once. The wait
-    is on an Event set when fn has returned (an interrupted Thread.join can report a live thread dead)."""
-    box, finished = {}, threading.Event()
-
-    def target():
-        try:
-            box["value"] = fn(*args)
-        except BaseException as e:  # re-raised in the main thread
-            box["error"] = e
-        finally:
-            finished.set()
-
-    threading.Thread(target=target, daemon=True).start()
-    try:
-        while not finished.wait(0.1):
-            pass
-    except KeyboardInterrupt:
-        stop.stop()  # the core stops between moves; the state stays consistent
-        while True:  # a second Ctrl-C must not leave the core running while the caller saves
-            try:
-                while not finished.wait(0.1):
-                    pass
-                break
-            except KeyboardInterrupt:
-                continue
-        raise
-    if "error" in box:
-        raise box["error"]
-    return box.get("value")
-
-
 class Interrupted(KeyboardInterrupt):
     """Ctrl-C: the checkpoint (if any) was written."""
 
@@ -139,7 +106,6 @@ def build(m: int, sets: int = 1, seed: int = 0, moves: int | None = None, second
         if n < 1 << m:  # a shorter start: continue its scramble of Sobol' (the same for every set)
             start = _core.extend_sequence(start, m, seed)
     ckpt = Path(checkpoint) if checkpoint else None
-    stop = _core.StopToken()  # set on Ctrl-C
     if resume:
         if ckpt is None or not ckpt.exists():
             raise ValueError("--resume needs an existing --checkpoint FILE")
@@ -156,39 +122,41 @@ def build(m: int, sets: int = 1, seed: int = 0, moves: int | None = None, second
                disable=not progress, desc=f"sequence m={m}", dynamic_ncols=True)
     t0 = last_ckpt = time.monotonic()
     slice_moves = 20_000
-    with TerminateAsInterrupt():  # kill stops like Ctrl-C
-        try:
-            while True:
-                done = per_set()
-                elapsed = time.monotonic() - t0
-                if moves is not None and done >= moves:
-                    break
-                if moves is None and elapsed >= seconds:
-                    break
-                target = done + slice_moves if moves is None else min(moves, done + slice_moves)
-                r0 = time.monotonic()
-                _run_in_thread(stop, opt.run_to, target, stop)
-                dt = time.monotonic() - r0
-                # Slices of about a second: the clock, the bar and the checkpoint are looked at between them.
-                if dt > 0:
-                    slice_moves = int(min(max(slice_moves * 1.0 / dt, 1_000), 100_000_000))
-                now = per_set()
-                bar.update(now - bar.n)
-                st = opt.status()
-                rs = [r_values(s[5]) for s in st]
-                worst = min(min(r) for r in rs)
-                k_worst = min(range(m), key=lambda k: min(r[k] for r in rs)) + 1
-                bar.set_postfix_str(f"levels 1..{m}  min r_k {worst:.3f} (k={k_worst})  "
-                                    f"{(now - start_moves) * sets / max(time.monotonic() - t0, 1e-9) / 1e3:.0f} kmv/s")
-                if ckpt is not None and time.monotonic() - last_ckpt >= checkpoint_every:
-                    save_checkpoint(ckpt, spec, opt)
-                    last_ckpt = time.monotonic()
-        except KeyboardInterrupt:
-            bar.close()
-            if ckpt is not None:
+    # Ctrl-C (or kill) sets the guard's token: the core stops between moves, and the loop ends, saves and
+    # raises Interrupted here, never in the middle of a slice or a checkpoint. A second Ctrl-C aborts at
+    # once (the last periodic checkpoint stays).
+    with StopOnSigint() as guard:
+        while not guard.requested:
+            done = per_set()
+            elapsed = time.monotonic() - t0
+            if moves is not None and done >= moves:
+                break
+            if moves is None and elapsed >= seconds:
+                break
+            target = done + slice_moves if moves is None else min(moves, done + slice_moves)
+            r0 = time.monotonic()
+            call_in_thread(opt.run_to, target, guard.token)
+            dt = time.monotonic() - r0
+            # Slices of about a second: the clock, the bar and the checkpoint are looked at between them.
+            if dt > 0:
+                slice_moves = int(min(max(slice_moves * 1.0 / dt, 1_000), 100_000_000))
+            now = per_set()
+            bar.update(now - bar.n)
+            st = opt.status()
+            rs = [r_values(s[5]) for s in st]
+            worst = min(min(r) for r in rs)
+            k_worst = min(range(m), key=lambda k: min(r[k] for r in rs)) + 1
+            bar.set_postfix_str(f"levels 1..{m}  min r_k {worst:.3f} (k={k_worst})  "
+                                f"{(now - start_moves) * sets / max(time.monotonic() - t0, 1e-9) / 1e3:.0f} kmv/s")
+            if ckpt is not None and time.monotonic() - last_ckpt >= checkpoint_every:
                 save_checkpoint(ckpt, spec, opt)
-                raise Interrupted(f"interrupted after {per_set()} moves per set; resume with --resume --checkpoint {ckpt}")
-            raise Interrupted(f"interrupted after {per_set()} moves per set (no checkpoint was given)")
+                last_ckpt = time.monotonic()
+    if guard.requested:
+        bar.close()
+        if ckpt is not None:
+            save_checkpoint(ckpt, spec, opt)
+            raise Interrupted(f"interrupted after {per_set()} moves per set; resume with --resume --checkpoint {ckpt}")
+        raise Interrupted(f"interrupted after {per_set()} moves per set (no checkpoint was given)")
     bar.close()
     if ckpt is not None:
         save_checkpoint(ckpt, spec, opt)
