@@ -233,6 +233,13 @@ def test_lazy_checkpoint_keeps_the_pairs_and_resume_starts_from_them(tmp_path):
     assert res.exit_code == 2 and "add --lazy" in res.output
 
 
+def _ctrl_c_at_a_terminal():
+    """SIGINT as at a terminal: pytest started as a shell's background job would pass it on ignored."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def test_ctrl_c_keeps_the_lazy_pairs_and_resume_loads_them(tmp_path):
     import signal
     import subprocess
@@ -242,7 +249,7 @@ def test_ctrl_c_keeps_the_lazy_pairs_and_resume_loads_them(tmp_path):
     ck = tmp_path / "ck.json"
     cmd = [sys.executable, "-m", "tmsnets", "sequence", "sat", "--m", "7", "--r", "0.5", "--cells", "8", "--lazy",
            "--checkpoint", str(ck)]
-    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_ctrl_c_at_a_terminal)
     t = time.time()
     while not ck.exists() and p.poll() is None and time.time() - t < 120:
         time.sleep(0.1)
@@ -268,7 +275,7 @@ def test_ctrl_c_stops_a_whole_solve_cleanly(tmp_path):
     stopped = 0
     for delay in (1.0, 1.7, 2.4):
         p = subprocess.Popen([sys.executable, "-m", "tmsnets", "sequence", "sat", "--m", "6", "--r", "0.6", "--cells", "8"],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_ctrl_c_at_a_terminal)
         time.sleep(delay)
         if p.poll() is not None:
             continue
