@@ -379,6 +379,18 @@ def test_shipped_sets_are_sequences_with_the_recorded_prefix_d2(path):
     assert recorded["r"] == [round(v, 4) for v in r_values(s)]
 
 
+BALANCED = sorted(DATA.glob("m16-set*.npy"))
+
+
+@pytest.mark.skipif(not BALANCED, reason="no balanced sets shipped")
+@pytest.mark.parametrize("path", BALANCED, ids=lambda p: p.name)
+def test_balanced_sets_keep_every_prefix_above_the_readme_claim(path):
+    """The README's claim for the balanced family, every r_k >= 0.11 (k = 1..16), decided exactly on the
+    prefix d2 measured afresh: r = s 2^-64 sqrt(3)/2 >= 11/100  <=>  3 (100 s)^2 >= 4 * 11^2 * 2^128."""
+    s = [int(v) for v in _core.sequence_prefix_quality(np.load(path))]
+    assert all(3 * (100 * v) ** 2 >= (4 * 121) << 128 for v in s)
+
+
 @pytest.mark.skipif(not FULL, reason="no full-family sets shipped")
 @pytest.mark.parametrize("path", FULL, ids=lambda p: p.name)
 def test_full_family_sets_keep_the_whole_set_a_good_net(path):

@@ -53,7 +53,9 @@ def table(sets: dict) -> str:
         lines.append("| min over k | " + " | ".join(f"{min(sets[n]['r']):.3f}" for n in names) + " | |")
         if all("moves" in sets[n] for n in names):
             lines.append("| moves | " + " | ".join(str(sets[n]["moves"]) for n in names) + " | |")
-            lines.append("| seconds | " + " | ".join(str(sets[n]["seconds"]) for n in names) + " | |")
+            # seconds: None where the timing was lost (the moves, which make the run reproducible, were kept)
+            lines.append("| seconds | " + " | ".join("–" if sets[n]["seconds"] is None else str(sets[n]["seconds"])
+                                                    for n in names) + " | |")
         out.append("\n".join(lines))
     return "\n\n".join(out)
 
