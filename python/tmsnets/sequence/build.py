@@ -151,15 +151,12 @@ def build(m: int, sets: int = 1, seed: int = 0, moves: int | None = None, second
             if ckpt is not None and time.monotonic() - last_ckpt >= checkpoint_every:
                 save_checkpoint(ckpt, spec, opt)
                 last_ckpt = time.monotonic()
-    if guard.requested:
-        bar.close()
-        if ckpt is not None:
-            save_checkpoint(ckpt, spec, opt)
-            raise Interrupted(f"interrupted after {per_set()} moves per set; resume with --resume --checkpoint {ckpt}")
-        raise Interrupted(f"interrupted after {per_set()} moves per set (no checkpoint was given)")
     bar.close()
     if ckpt is not None:
         save_checkpoint(ckpt, spec, opt)
+    if guard.requested:
+        where = f"; resume with --resume --checkpoint {ckpt}" if ckpt is not None else " (no checkpoint was given)"
+        raise Interrupted(f"interrupted after {per_set()} moves per set{where}")
     out = []
     for k, st in enumerate(opt.status()):
         pts = opt.best_points(k)
