@@ -1,7 +1,9 @@
-"""Mitsuba 3 rendering with tmsnets point sets: ``import tmsnets.mitsuba`` registers ``tmsnets_direct``.
+"""Mitsuba 3 rendering with tmsnets nets: ``import tmsnets.mitsuba`` registers the ``tmsnets`` sampler
+(for every integrator: ``path``, ``direct``, ``volpath``, ``prb``, ...) and the ``tmsnets_direct`` integrator.
 
 If no Mitsuba variant is set yet, this selects ``llvm_ad_rgb`` (the CPU through the system's libLLVM).
-Then a scene dict or XML may use ``{"type": "tmsnets_direct", "points": "best"}``. After switching
+Then a scene dict or XML may use ``{"type": "tmsnets", "sample_count": 64}`` as its sampler, or
+``{"type": "tmsnets_direct", "points": "best"}`` as its integrator. After switching
 variants, call ``tmsnets.mitsuba.register()`` again.
 """
 from __future__ import annotations
@@ -38,10 +40,17 @@ def _init() -> None:
         register()
 
 
-from .integrator import register  # noqa: E402
+def register() -> None:
+    """Register the ``tmsnets`` sampler and the ``tmsnets_direct`` integrator in the current variant."""
+    _register_integrator()
+    sampler.register()
+
+
+from .integrator import register as _register_integrator  # noqa: E402
+from . import sampler  # noqa: E402
 from . import pointsets, scenes  # noqa: E402,F401
 from .pointsets import POINT_SETS, available  # noqa: E402,F401
 
-__all__ = ["register", "ensure_variant", "pointsets", "scenes", "POINT_SETS", "available"]
+__all__ = ["register", "ensure_variant", "pointsets", "sampler", "scenes", "POINT_SETS", "available"]
 
 _init()
