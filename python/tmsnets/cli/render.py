@@ -1,4 +1,5 @@
-"""`tmsnets render`: render a scene with the tmsnets_direct Mitsuba integrator and a named point set."""
+"""`tmsnets render`: render a scene with Mitsuba 3: its own integrators (``path``, ``direct``, ...) fed by
+the ``tmsnets`` sampler or one of Mitsuba's, or our ``tmsnets_direct`` integrator fed by a named point set."""
 from __future__ import annotations
 
 import json
@@ -78,18 +79,41 @@ def write_image(mi, img, path: Path) -> None:
         raise click.BadParameter(f"the output must end in .exr, .npy or .png, got '{path.name}'", param_hint="-o")
 
 
+INTEGRATORS = ("tmsnets_direct", "path", "direct", "volpath", "prb", "aov")
+MITSUBA_SAMPLERS = ("independent", "stratified", "multijitter", "ldsampler", "orthogonal")
+
+
+def llvm_version() -> str | None:
+    import drjit as dr
+
+    try:
+        return ".".join(str(v) for v in dr.detail.llvm_version())
+    except Exception:  # noqa: BLE001 - no LLVM backend, or an older Dr.Jit
+        return None
+
+
 @click.command("render")
-@click.option("--scene", required=True, help="cornell-box, edges, or a Mitsuba XML scene file")
-@click.option("--spp", type=int, required=True, help="samples per pixel (a power of two for the nets)")
-@click.option("--points", default="best", show_default=True,
-              help="best, new, gk08, sobol-owen, random, jittered, sequence, sequence-early, sequence-full, pmj02bn, mitsuba:independent, "
-                   "mitsuba:stratified, mitsuba:multijitter, mitsuba:ldsampler, mitsuba:orthogonal")
+@click.option("--scene", required=True, help="a built-in scene (cornell-box, edges, veach-mis, dof) or a Mitsuba XML scene file")
+@click.option("--spp", type=int, required=True, help="samples per pixel (the nets round up to a power of two)")
+@click.option("--integrator", default="tmsnets_direct", show_default=True, type=click.Choice(INTEGRATORS),
+              help="Mitsuba's own integrators take their samples from --sampler; tmsnets_direct from --points")
+@click.option("--max-depth", type=int, default=6, show_default=True, help="path length for path/volpath/prb")
+@click.option("--sampler", "sampler_type", default="tmsnets", show_default=True,
+              type=click.Choice(("tmsnets", *MITSUBA_SAMPLERS)), help="the sampler of Mitsuba's integrators")
+@click.option("--strategy", default=None, help="tmsnets sampler: cascade, padded or zsobol (default cascade)")
+@click.option("--randomize", default=None, help="tmsnets sampler: owen, digital or toroidal (default owen)")
+@click.option("--points", default=None,
+              help="tmsnets sampler: best, new, gk08, sobol, lp, hammersley, pmj02bn, sequence, ... (default best); "
+                   "tmsnets_direct: best, new, gk08, sobol-owen, random, jittered, sequence, sequence-early, "
+                   "sequence-full, pmj02bn, mitsuba:independent, mitsuba:stratified, mitsuba:multijitter, "
+                   "mitsuba:ldsampler, mitsuba:orthogonal (default best)")
 @click.option("--size", default=None, help="W or WxH (default: 256 for the built-in scenes, the file's film size)")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False), help="OUT.exr, OUT.npy or OUT.png")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-def render_command(scene, spp, points, size, seed, output, as_json):
-    """Render with direct illumination (emitter sampling, box filter), the sample dimensions from a point set."""
+def render_command(scene, spp, integrator, max_depth, sampler_type, strategy, randomize, points, size, seed,
+                   output, as_json):
+    """Render a scene; --integrator path renders global illumination with the tmsnets sampler."""
     wh = parse_size(size)
     out = Path(output)
     if out.suffix.lower() not in (".exr", ".npy", ".png"):
@@ -98,29 +122,70 @@ def render_command(scene, spp, points, size, seed, output, as_json):
         raise click.BadParameter(f"must be at least 1, got {spp}", param_hint="--spp")
     if seed < 0 or seed >= 2**32:
         raise click.BadParameter(f"must be in 0..2^32-1, got {seed}", param_hint="--seed")
+    if max_depth < 1:
+        raise click.BadParameter(f"must be at least 1, got {max_depth}", param_hint="--max-depth")
     tm, mi = load_mitsuba()
-    pset = tm.pointsets.get(points)
-    actual = pset.prepare(spp, seed)
-    if actual != spp:
-        click.echo(f"tmsnets: note: {points} renders {actual} spp for {spp} requested", err=True)
     import drjit as dr
 
+    direct = integrator == "tmsnets_direct"
+    if direct:
+        if strategy is not None or randomize is not None or sampler_type != "tmsnets":
+            raise RenderError("--sampler, --strategy and --randomize feed Mitsuba's integrators; "
+                              "tmsnets_direct takes --points")
+        points = points or "best"
+        pset = tm.pointsets.get(points)
+        actual = pset.prepare(spp, seed)
+        integ = {"type": "tmsnets_direct", "points": points}
+        sampler = None
+        label = f"points {points}"
+    else:
+        integ = {"type": integrator}
+        if integrator in ("path", "volpath", "prb"):
+            integ["max_depth"] = max_depth
+        if sampler_type == "tmsnets":
+            opts = {k: v for k, v in (("strategy", strategy), ("randomize", randomize), ("points", points)) if v}
+            try:
+                sampler = tm.sampler.describe(opts)
+            except ValueError as e:
+                raise RenderError(f"tmsnets sampler: {e}") from None
+            actual = 1 << max(spp - 1, 1).bit_length()
+            label = f"sampler tmsnets ({sampler['strategy']}, {sampler['points']}, {sampler['randomize']})"
+        else:
+            if strategy is not None or randomize is not None or points is not None:
+                raise RenderError(f"--strategy, --randomize and --points are the tmsnets sampler's, not {sampler_type}'s")
+            sampler = {"type": sampler_type}
+            actual = tm.pointsets.get(f"mitsuba:{sampler_type}").sample_count(spp)
+            label = f"sampler {sampler_type}"
+        sampler["sample_count"] = actual
+    if actual != spp:
+        click.echo(f"tmsnets: note: {label} renders {actual} spp for {spp} requested", err=True)
     try:
-        sc = tm.scenes.load(scene, wh, {"type": "tmsnets_direct", "points": points})
+        sc = tm.scenes.load(scene, wh, integ, sampler=sampler)
+        film = sc.sensors()[0].film()
+        w, h = (int(v) for v in film.crop_size())
+        if w * h * actual > 2**32:
+            raise RenderError(f"{w}x{h} pixels at {actual} spp are {w * h * actual} samples: at most 2^32 in one render")
+        if sampler is not None and sampler.get("strategy") == "zsobol":
+            sampler["film_width"] = w  # ZSobol's Morton curve runs over the pixel grid
+            sc = tm.scenes.load(scene, wh, integ, sampler=sampler)
         t0 = time.perf_counter()
         img = mi.render(sc, spp=actual, seed=seed)
         dr.eval(img)
         dr.sync_thread()
         seconds = time.perf_counter() - t0
     except RuntimeError as e:  # Mitsuba's own errors: keep the informative last line
-        lines = [ln.strip() for ln in str(e).splitlines() if ln.strip()]
+        lines = [ln.strip() for ln in str(e).splitlines() if ln.strip() and "(see above)" not in ln]
         raise RenderError(f"Mitsuba: {lines[-1] if lines else type(e).__name__}") from None
     out.parent.mkdir(parents=True, exist_ok=True)
     write_image(mi, img, out)
     h, w = img.shape[0], img.shape[1]
-    info = {"scene": scene, "spp": actual, "points": points, "size": [w, h], "seed": seed,
-            "seconds": round(seconds, 4), "output": str(out)}
+    info = {"scene": scene, "spp": actual, "integrator": integrator, "size": [w, h], "seed": seed,
+            "seconds": round(seconds, 4), "output": str(out), "llvm": llvm_version()}
+    if direct:
+        info["points"] = points
+    else:
+        info["sampler"] = {k: v for k, v in sampler.items() if k != "film_width"}
     if as_json:
         click.echo(json.dumps(info))
     else:
-        click.echo(f"{scene}: {w}x{h}, {actual} spp, points {points}, seed {seed}: {seconds:.2f} s -> {out}")
+        click.echo(f"{scene}: {w}x{h}, {actual} spp, {integrator}, {label}, seed {seed}: {seconds:.2f} s -> {out}")
