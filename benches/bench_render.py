@@ -1,7 +1,11 @@
 #!/usr/bin/env python
-"""Benchmark of the tmsnets_direct Mitsuba integrator against Mitsuba's own `direct`, in one run.
+"""Benchmark of the tmsnets sampler and the tmsnets_direct integrator against Mitsuba's own, in one run.
 
     python benches/bench_render.py [--quick] [--size 128] [--spp 256] [--repeats 7] [--experiment DIR] [--out BENCHMARKS.md]
+
+0. Time per render of Mitsuba's `path` (max_depth 5, 64 spp) with the tmsnets sampler (its strategies)
+   and with Mitsuba's `independent` and `ldsampler`, round-robin, first render not timed; the ratio
+   is to `independent` in the same run (the issue's budget: at most 1.3).
 
 1. Time per render of tmsnets_direct (points best, sobol-owen, random, mitsuba:independent) and of
    Mitsuba's C++ `direct` integrator (emitter_samples=1, bsdf_samples=0: the same estimator) on the
@@ -74,6 +78,55 @@ def bench_speed(size: int, spp: int, repeats: int) -> list[dict]:
     return rows
 
 
+PATH_SAMPLERS = {
+    "independent": {"type": "independent"},
+    "ldsampler": {"type": "ldsampler"},
+    "tmsnets (cascade, best, owen)": {"type": "tmsnets"},
+    "tmsnets padded best owen": {"type": "tmsnets", "strategy": "padded"},
+    "tmsnets zsobol": {"type": "tmsnets", "strategy": "zsobol"},
+}
+
+
+def bench_path(size: int, spp: int, repeats: int) -> list[dict]:
+    import drjit as dr
+    import mitsuba as mi
+
+    import tmsnets.mitsuba as tm
+
+    mi.set_log_level(mi.LogLevel.Error)
+    rows = []
+    for scene in tm.scenes.SCENES:
+        loaded = {}
+        for k, v in PATH_SAMPLERS.items():
+            d = tm.scenes.builtin(scene, size, size, {"type": "path", "max_depth": 5})
+            d["sensor"]["sampler"] = dict(v, sample_count=spp, **({"film_width": size} if v["type"] == "tmsnets" else {}))
+            loaded[k] = mi.load_dict(d)
+        times = {k: [] for k in loaded}
+        for r in range(repeats + 1):
+            for k, sc in loaded.items():
+                t0 = time.perf_counter()
+                img = mi.render(sc, spp=spp, seed=r)
+                dr.eval(img)
+                dr.sync_thread()
+                if r:
+                    times[k].append(time.perf_counter() - t0)
+        base = statistics.median(times["independent"])
+        for k, ts in times.items():
+            med = statistics.median(ts)
+            rows.append({"scene": scene, "sampler": k, "median_s": med, "ratio": med / base})
+            log(f"path {scene:12s} {k:32s} {med:7.3f} s  x{med / base:5.2f}")
+    return rows
+
+
+def path_report(rows: list[dict], size: int, spp: int, repeats: int) -> list[str]:
+    L = ["", f"### Path tracing: time per render of Mitsuba's `path` ({size}×{size}, {spp} spp, max_depth 5, "
+         f"median of {repeats}, round-robin)", "",
+         "| scene | sampler | median s | ratio to independent |", "|---|---|---|---|"]
+    for r in rows:
+        L.append(f"| {r['scene']} | {r['sampler']} | {r['median_s']:.3f} | {r['ratio']:.2f} |")
+    return L
+
+
 def experiment_ratios(folder: Path) -> dict:
     f = folder / "render_results.json"
     if not f.exists():
@@ -91,7 +144,7 @@ def geo_ratio(per: dict, a: str, b: str, spps: list[int]) -> float:
                                  for n in spps])))
 
 
-def report(speed: list[dict], res: dict | None, args, seconds: float) -> str:
+def report(speed: list[dict], res: dict | None, args, seconds: float, path_rows: list[dict] | None = None) -> str:
     import drjit as dr
     import mitsuba as mi
 
@@ -105,6 +158,8 @@ def report(speed: list[dict], res: dict | None, args, seconds: float) -> str:
          "| scene | integrator | median s | Msamples/s | ratio to direct |", "|---|---|---|---|---|"]
     for r in speed:
         L.append(f"| {r['scene']} | {r['integrator']} | {r['median_s']:.3f} | {r['msamples_per_s']:.2f} | {r['ratio']:.2f} |")
+    if path_rows:
+        L += path_report(path_rows, args.path_size, 64, args.repeats)
     if res is not None:
         cfg = res["settings"]
         L += ["", f"### Image error (tmsnets.paper.render: {cfg['size']}×{cfg['size']}, seeds {cfg['seeds']}, "
@@ -139,9 +194,11 @@ def main() -> int:
     if args.quick:
         args.size, args.spp, args.repeats = 32, 16, 2
     t0 = time.time()
+    args.path_size = 32 if args.quick else 64
+    path_rows = bench_path(args.path_size, 64, args.repeats)
     speed = bench_speed(args.size, args.spp, args.repeats)
     res = None if args.quick and args.experiment is None else experiment_ratios(args.experiment or Path("paper-out/render"))
-    text = report(speed, res, args, time.time() - t0)
+    text = report(speed, res, args, time.time() - t0, path_rows)
     emit(text, args.out)
     return 0
 

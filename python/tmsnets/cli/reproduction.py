@@ -56,12 +56,14 @@ def records(max_m, as_json, output):
 @click.option("--max-m", type=int, default=20, show_default=True, help="Table 1 and Fig. 4 up to this m")
 @click.option("--no-experiment", is_flag=True, help="skip the integration experiment")
 @click.option("--no-render", is_flag=True, help="skip the rendered-image experiment (Mitsuba 3)")
-@click.option("--quick", is_flag=True, help="the rendered-image experiment at a tiny size (for tests)")
-def paper(out_dir, max_m, no_experiment, no_render, quick):
+@click.option("--quick", is_flag=True, help="the rendered-image experiments at a tiny size (for tests)")
+@click.option("--no-pathtrace", is_flag=True, help="skip the path-traced experiment (Mitsuba's path)")
+@click.option("--full", is_flag=True, help="the path-traced experiment at 64x64, spp up to 1024 (hours)")
+def paper(out_dir, max_m, no_experiment, no_render, quick, no_pathtrace, full):
     """Reproduce the paper's tables and figures (and the experiment behind its claim) into a folder."""
     if not 4 <= max_m <= 24:
         raise click.UsageError("--max-m must be in 4..24")
     from tmsnets.paper import reproduce  # matplotlib: loaded only for this command
 
     reproduce.reproduce(Path(out_dir), max_m=max_m, progress=progress, experiment=not no_experiment,
-                        render=not no_render, quick=quick)
+                        render=not no_render, quick=quick, pathtrace=not no_pathtrace, full=full)

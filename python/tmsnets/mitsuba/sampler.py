@@ -5,8 +5,9 @@ Mitsuba's own ``path``, ``direct``, ``volpath``, ``prb``, ``aov`` and ours::
 
     <sampler type="tmsnets">
         <string name="strategy" value="cascade"/>   <!-- cascade | padded | zsobol -->
-        <string name="points" value="best"/>        <!-- which (0,m,2)-net: best, sobol, lp, pmj02bn, ... -->
+        <string name="points" value="cascade3"/>    <!-- which net: cascade3, best, sobol, pmj02bn, ... -->
         <string name="randomize" value="owen"/>     <!-- owen | digital | toroidal -->
+        <integer name="group" value="3"/>           <!-- cascade: dimensions per group (0: one cascade) -->
         <integer name="sample_count" value="64"/>
         <integer name="seed" value="0"/>
     </sampler>
@@ -17,11 +18,17 @@ takes one, ``next_2d`` two. How the net's coordinates feed them is the strategy:
 
 - ``cascade`` (default): a (0,m,2)-net given as y = σ(x) (every net with t = 0 is one: σ is a
   permutation of the 2^m grid) feeds dimension d with σ^d(x): then every *consecutive* pair of
-  dimensions (d, d+1) is the same point set, the net itself — pixel (0,1), the pixel's y with the
-  lens or the first light sample (1,2), and so on along the path — after Paulin et al., "Cascaded
-  Sobol' Sampling" (2021), where each consecutive 2-D projection is a (0,m,2)-net. The index j of
-  the sample is the same in every dimension, so the structure across pairs is kept; pixels and
-  dimensions are decorrelated by their own randomisation.
+  dimensions (d, d+1) is the same point set, the net itself — after Paulin et al., "Cascaded Sobol'
+  Sampling" (2021), where each consecutive 2-D projection is a (0,m,2)-net. The index j of the sample
+  is the same along a cascade, so the structure across pairs is kept. For most nets the pairs two
+  apart, (x, σ²(x)), are degenerate (t = m - 1); the nets ``pascal`` and ``cascade3`` (the default,
+  see ``tmsnets.search.cascade``) make every three consecutive dimensions a (0,m,3)-net, but their
+  dimensions three apart coincide. So the cascade runs in groups of ``group`` dimensions (default 3:
+  the (0,m,3)-net of three consecutive dimensions), each group with its own index shuffle, as
+  padding does for pairs; ``group`` 0 is one cascade over every dimension. A 2-D request that would
+  straddle two groups starts the next group instead (one dimension is skipped), so that every 2-D
+  request an integrator makes is a (0,m,2)-net. ``points="best3"`` feeds a
+  group with the catalog's (0,m,3)-net of largest 3-D d_min instead.
 - ``padded``: each request gets the net with its own per-pixel, per-dimension index shuffle and
   randomisation (pbrt-v4's PaddedSobol and PMJ02BN samplers; ``points="sobol"`` with Owen
   scrambling is PaddedSobol). 1-D requests use the net's x, a stratified projection.
@@ -57,8 +64,13 @@ STRATEGIES = ("cascade", "padded", "zsobol")
 RANDOMIZATIONS = ("owen", "digital", "toroidal")
 # Nets by name: the catalog's and constructions' (0,m,2)-nets, and our progressive sequences.
 CONSTRUCTIONS = ("sobol", "lp", "hammersley")
-POINTS = ("best", "new", "gk08", *CONSTRUCTIONS, "pmj02bn", "sequence", "sequence-full", "sequence-early")
-DEFAULTS = {"strategy": "cascade", "points": "best", "randomize": "owen"}
+# pascal: C1 = J, C2 = Sobol's Pascal matrix, whose cascade keeps every 3 consecutive dimensions a
+# (0,m,3)-net; cascade3: the linear scramble of it with the largest d_min found (search/cascade.py).
+CASCADE_NETS = ("pascal", "cascade3")
+POINTS = ("best", "new", "gk08", *CONSTRUCTIONS, *CASCADE_NETS, "pmj02bn", "sequence", "sequence-full",
+          "sequence-early", "best3")
+NETS3 = ("best3",)  # (0,m,3)-nets: the catalog's largest 3-D d_min; only for a cascade in groups of <= 3
+DEFAULTS = {"strategy": "cascade", "points": "cascade3", "randomize": "owen", "group": 3}
 DIMENSIONS = 128  # distinct dimensions of a cascade
 MAX_M = {"cascade": 16, "padded": 16, "zsobol": 31}
 
@@ -74,10 +86,18 @@ def _choice(props, name: str, known) -> str:
 @functools.lru_cache(maxsize=64)
 def net_table(points: str, m: int) -> np.ndarray:
     """The net `points` of 2^m points as uint32 (2^m, 2), 32-bit fixed point (value·2^-32)."""
+    if points in NETS3:
+        return cascade_table(points, m, 3)[:2].T.copy()
     if points in CONSTRUCTIONS:
         import tmsnets as tn
 
         t = pointsets._net_fixed(tn.construction(points, m).points(), m)
+    elif points in CASCADE_NETS:
+        import tmsnets as tn
+        from ..search import cascade
+
+        mats = ([tn.anti_identity(m), cascade.pascal(m)] if points == "pascal" else cascade.load(m)["matrices"])
+        t = pointsets._net_fixed(tn.digital_net(mats, m), m)
     elif points in pointsets._TABLES:
         t = np.array(pointsets._cached_table(points, m, 0, 0))
     else:
@@ -101,7 +121,17 @@ def net_permutation(points: str, m: int) -> tuple[np.ndarray, np.ndarray]:
 
 @functools.lru_cache(maxsize=16)
 def cascade_table(points: str, m: int, dims: int = DIMENSIONS) -> np.ndarray:
-    """uint32 (dims, 2^m): dimension d of sample j is σ^d(x_j), on the grid, in 32-bit fixed point."""
+    """uint32 (dims, 2^m): dimension d of sample j is σ^d(x_j), on the grid, in 32-bit fixed point
+    (for a 3-D net: its coordinates, dims <= 3)."""
+    if points in NETS3:
+        if dims > 3:
+            raise ValueError(f"tmsnets sampler: '{points}' is a (0,m,3)-net: a cascade group of at most 3")
+        from tmsnets import catalog
+
+        p = catalog.entry_points(catalog.best(m, 3)).T[:dims].astype(np.uint64)
+        out = (p << np.uint64(32 - m)).astype(np.uint32)
+        out.setflags(write=False)
+        return out
     x, sigma = net_permutation(points, m)
     rows = np.empty((dims, len(x)), dtype=np.int64)
     rows[0] = x
@@ -169,6 +199,17 @@ def _make_class():
             self.strategy = _choice(props, "strategy", STRATEGIES)
             self.points = _choice(props, "points", POINTS)
             self.randomization = _choice(props, "randomize", RANDOMIZATIONS)
+            if self.strategy == "zsobol" and (("points" in props and self.points != "sobol")
+                                              or ("randomize" in props and self.randomization != "owen")):
+                raise ValueError("tmsnets sampler: zsobol is Owen-scrambled Sobol' (pbrt-v4's ZSobol): "
+                                 "it takes no other points or randomize")
+            if self.strategy == "zsobol":
+                self.points, self.randomization = "sobol", "owen"
+            self.group = int(props.get("group", DEFAULTS["group"])) if "group" in props else DEFAULTS["group"]
+            if not 0 <= self.group <= DIMENSIONS:
+                raise ValueError(f"tmsnets sampler: group must be in 0..{DIMENSIONS} (0: one cascade), got {self.group}")
+            if self.points in NETS3 and not 1 <= self.group <= 3 and self.strategy == "cascade":
+                raise ValueError(f"tmsnets sampler: '{self.points}' is a (0,m,3)-net: it needs group 1, 2 or 3")
             self.base_seed = int(props.get("seed", 0)) if "seed" in props else 0
             self.film_width = int(props.get("film_width", 0)) if "film_width" in props else 0
             self.set_sample_count(self.sample_count())
@@ -187,15 +228,16 @@ def _make_class():
             p = mi.Properties()
             p["sample_count"] = self.sample_count()
             p["strategy"], p["points"], p["randomize"] = self.strategy, self.points, self.randomization
-            p["seed"], p["film_width"] = self.base_seed, self.film_width
+            p["seed"], p["film_width"], p["group"] = self.base_seed, self.film_width, self.group
             cls.__init__(s, p)
             return s
 
         def set_sample_count(self, spp):
-            spp = max(int(spp), 1)
-            n = 1 << max(spp - 1, 1).bit_length()
+            spp = int(spp)
+            n = max(2, 1 << max(spp - 1, 0).bit_length())  # a net of one point has no structure to keep
             if n != spp:
-                mi.Log(mi.LogLevel.Warn, f"tmsnets sampler: sample count should be a power of two, rounding to {n}")
+                mi.Log(mi.LogLevel.Warn, f"tmsnets sampler: sample count should be a power of two (at least 2), "
+                       f"rounding to {n}")
             m = n.bit_length() - 1
             if m > MAX_M[self.strategy]:
                 raise ValueError(f"tmsnets sampler: {self.strategy} serves at most 2^{MAX_M[self.strategy]} spp, "
@@ -208,7 +250,7 @@ def _make_class():
             if self._tables is None:
                 m = self.m
                 if self.strategy == "cascade":
-                    c = cascade_table(self.points, m)
+                    c = cascade_table(self.points, m, self.group or DIMENSIONS)
                     self._tables = (mi.UInt32(c.ravel()),)
                 elif self.strategy == "padded":
                     t = net_table(self.points, m)
@@ -227,11 +269,11 @@ def _make_class():
 
         def clone(self):
             s = self._copy_config()
-            s._wavefront = self._wavefront
-            for name in ("dimension", "sample_index", "lane_sample", "pixel_key", "morton"):
-                setattr(s, name, type(getattr(self, name))(getattr(self, name)))
             if self._wavefront:
-                mi.Sampler.seed(s, 0, self._wavefront)
+                s.seed(0, self._wavefront)  # sets the wavefront (also in Mitsuba's base); the state follows
+                for name in ("dimension", "sample_index", "lane_sample", "pixel_key", "morton"):
+                    setattr(s, name, type(getattr(self, name))(getattr(self, name)))
+                s._base4_digits = getattr(self, "_base4_digits", 0)
             return s
 
         def seed(self, seed, wavefront_size=0xFFFFFFFF):
@@ -285,7 +327,7 @@ def _make_class():
 
         def to_string(self):
             return (f"TmsnetsSampler[strategy = {self.strategy}, points = {self.points}, "
-                    f"randomize = {self.randomization}, sample_count = {self.sample_count()}]")
+                    f"randomize = {self.randomization}, group = {self.group}, sample_count = {self.sample_count()}]")
 
         def next_1d(self, active=True):
             return to_unit(self._coordinates(1, active)[0])
@@ -300,6 +342,10 @@ def _make_class():
             if not self._wavefront:
                 raise ValueError("tmsnets sampler: next_1d/next_2d before seed()")
             d = self.dimension
+            if self.strategy == "cascade" and self.group >= 2 and count == 2:
+                # A 2-D request never straddles two groups: it would pair two shuffled dimensions.
+                r = d - (d // self.group) * self.group
+                d = dr.select(r == self.group - 1, d + 1, d)
             self.dimension = d + count
             j = self.lane_sample  # this sampler renders one pass: sample_index stays 0
             n = self.sample_count()
@@ -308,8 +354,13 @@ def _make_class():
                 out = []
                 for c in range(count):
                     dim = d + c
-                    row = dim & (DIMENSIONS - 1)
-                    v = dr.gather(mi.UInt32, table, row * n + j, active)
+                    if self.group:  # a cascade per group of dimensions, the groups padded
+                        g = dim // self.group
+                        row = dim - g * self.group
+                        jj = permute_pow2(j, dr.opaque(mi.UInt32, n - 1), _hash(self.pixel_key, g ^ 0x3C6EF372))
+                    else:
+                        row, jj = dim & (DIMENSIONS - 1), j
+                    v = dr.gather(mi.UInt32, table, row * n + jj, active)
                     out.append(randomize(v, _hash(self.pixel_key, dim), self.randomization))
                 return out
             if self.strategy == "padded":
@@ -372,6 +423,14 @@ def describe(props: dict | None = None) -> dict:
     """The sampler dict for a scene: ``{"type": "tmsnets", ...}`` with the defaults filled in."""
     d = {"type": "tmsnets", **DEFAULTS}
     d.update(props or {})
+    if d["strategy"] != "cascade":
+        d.pop("group", None)
+    if d["strategy"] == "zsobol":  # pbrt's ZSobol: Owen-scrambled Sobol', nothing to choose
+        for k, v in (("points", "sobol"), ("randomize", "owen")):
+            if (props or {}).get(k, v) != v:
+                raise ValueError("zsobol is Owen-scrambled Sobol' (pbrt-v4's ZSobol): it takes no other "
+                                 "points or randomize")
+            d[k] = v
     for name, known in (("strategy", STRATEGIES), ("points", POINTS), ("randomize", RANDOMIZATIONS)):
         if d[name] not in known:
             raise ValueError(f"unknown {name} '{d[name]}' (known: {', '.join(known)})")

@@ -53,7 +53,11 @@ BASELINES = (*PBRT, *(s for s in MITSUBA if s != "mitsuba:independent"))
 TRIM = 0.001  # the largest 0.1 % of per-pixel errors are left out
 
 
-def settings(quick: bool = True, full: bool = False) -> dict:
+def settings(quick: bool = True, full: bool = False, tiny: bool = False) -> dict:
+    if tiny:  # for the tests: every step runs, nothing is measured
+        return dict(size=8, spps=[4, 16], seeds=[1, 2], ref_spp=256, ref_renders=4,
+                    samplers=["tmsnets", "pbrt:zsobol", "pbrt:padded-sobol", "mitsuba:independent", "mitsuba:ldsampler"],
+                    scenes=list(SCENES))
     if full:
         return dict(size=64, spps=[4, 16, 64, 256, 1024], seeds=list(range(1, 9)), ref_spp=4096, ref_renders=256,
                     samplers=list(SAMPLERS), scenes=list(SCENES))
@@ -127,7 +131,7 @@ def reference(r: Renderer, scene: str, cfg: dict, cache: Path) -> tuple[np.ndarr
     return mean, mse
 
 
-def run(out_dir, quick: bool = True, full: bool = False, progress=None, **overrides) -> dict:
+def run(out_dir, quick: bool = True, full: bool = False, tiny: bool = False, progress=None, **overrides) -> dict:
     """Render every (scene, sampler, spp, seed); write a table, figures and JSON into out_dir."""
     from tqdm import tqdm
 
@@ -135,7 +139,7 @@ def run(out_dir, quick: bool = True, full: bool = False, progress=None, **overri
     out.mkdir(parents=True, exist_ok=True)
     cache = out / "pathtrace_cache"
     cache.mkdir(exist_ok=True)
-    cfg = {**settings(quick, full), **overrides}
+    cfg = {**settings(quick, full, tiny), **overrides}
     r = Renderer(cfg["size"])
     ckpt = cache / f"errors-{cfg['size']}-{cfg['ref_spp']}x{cfg['ref_renders']}.json"
     done = json.loads(ckpt.read_text()) if ckpt.exists() else {}
@@ -166,7 +170,7 @@ def run(out_dir, quick: bool = True, full: bool = False, progress=None, **overri
     finally:
         write_atomic(ckpt, json.dumps(done))
     results = collect(done, cfg, refs, r)
-    files = [plot_errors(results, out), plot_crops(results, cfg, refs, cache, out)]
+    files = [plot_errors(results, out), plot_crops(results, cfg, refs, cache, out), plot_pixel_samples(out)]
     (out / "pathtrace_table.md").write_text(markdown(results))
     (out / "pathtrace_results.json").write_text(json.dumps(results, indent=1))
     results["files"] = [str(f) for f in files] + [str(out / "pathtrace_table.md"), str(out / "pathtrace_results.json")]
@@ -196,8 +200,8 @@ def collect(done: dict, cfg: dict, refs: dict, r: Renderer) -> dict:
         smallest = min(row["mse"] for v in per.values() for row in v["rows"])
         comparisons = []
         for i, n in enumerate(cfg["spps"]):
-            base = min(BASELINES, key=lambda b: per[b]["rows"][i]["mse"] if b in per else math.inf)
-            ours = min((s for s in OURS if s in per), key=lambda s: per[s]["rows"][i]["mse"])
+            base = min((b for b in BASELINES if b in per), key=lambda b: per[b]["rows"][i]["mse"])
+            ours = min((s for s in OURS if s in per), key=lambda s: per[s]["rows"][i]["mse"])  # noqa: B023
             a, b = np.array(per[ours]["rows"][i]["by_seed"]), np.array(per[base]["rows"][i]["by_seed"])
             p = float(stats.ttest_ind(a, b, equal_var=False).pvalue) if len(a) > 1 else float("nan")
             d = np.array(per["tmsnets"]["rows"][i]["by_seed"])
@@ -303,5 +307,76 @@ def plot_crops(res: dict, cfg: dict, refs: dict, cache: Path, out: Path) -> Path
     fig.tight_layout()
     f = out / "pathtrace_crops.png"
     fig.savefig(f, dpi=120)
+    plt.close(fig)
+    return f
+
+
+def text(res: dict) -> str:
+    """The experiment's result in words, computed from its numbers."""
+    parts = []
+    for scene, sr in res["scenes"].items():
+        cs = ", ".join(f"{c['spp']} spp {c['default_ratio']:.2f}" + ("*" if c["default_p"] < 0.05 else "")
+                       for c in sr["comparisons"])
+        parts.append(f"{scene}: {cs} (vs {', '.join(sorted({c['best_baseline'] for c in sr['comparisons']}))})")
+    g = res["geomean_ratio_to_best_baseline"]
+    best = min(g, key=g.get)
+    return ("MSE of the tmsnets sampler's default over the best baseline sampler of each (scene, spp), "
+            "* where Welch's p < 0.05 — " + "; ".join(parts) + f". Over all scenes and spp the lowest geometric-mean "
+            f"ratio is {best}'s, {g[best]:.2f}; the default's is {g['tmsnets']:.2f}.")
+
+
+def pixel_samples(spec: dict, spp: int, dims: int, seed: int = 0) -> np.ndarray:
+    """The first `dims` (even) dimensions of one pixel's spp samples from a sampler dict, as (spp, dims)
+    floats, drawn by next_2d calls as ``path`` draws its pixel and light samples."""
+    import drjit as dr
+    import mitsuba as mi
+
+    import tmsnets.mitsuba as tm
+
+    tm.ensure_variant()
+    tm.register()
+    s = mi.load_dict(dict(spec, sample_count=spp))
+    s.seed(seed, spp)
+    cols = []
+    for _ in range(dims // 2):
+        p = s.next_2d()
+        cols += [np.asarray(p.x, dtype=np.float64), np.asarray(p.y, dtype=np.float64)]
+    dr.eval()
+    return np.stack(cols, axis=1)
+
+
+def plot_pixel_samples(out: Path, spp: int = 64) -> Path:
+    """One pixel's samples, pair by pair, for the cascade (default), the padded best net and pbrt's
+    PaddedSobol: which dimension pairs are nets and which are shuffled apart."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = [("tmsnets default: cascade of cascade3, groups of 3", {"type": "tmsnets"}),
+            ("cascade of the max-d_min net, one group", {"type": "tmsnets", "points": "best", "group": 0}),
+            ("padded best net", {"type": "tmsnets", "strategy": "padded", "points": "best"}),
+            ("pbrt-v4 PaddedSobol (padded Sobol'+Owen)", dict(PBRT["pbrt:padded-sobol"]))]
+    pairs = [(0, 1), (1, 2), (0, 2), (2, 3), (0, 3)]
+    fig, axes = plt.subplots(len(rows), len(pairs), figsize=(2.1 * len(pairs), 2.25 * len(rows)))
+    m = spp.bit_length() - 1
+    for i, (title, spec) in enumerate(rows):
+        p = pixel_samples(spec, spp, 4)
+        for k, (a, b) in enumerate(pairs):
+            ax = axes[i][k]
+            ax.scatter(p[:, a], p[:, b], s=5, c="k")
+            ax.set_xlim(0, 1)
+            ax.set_ylim(0, 1)
+            ax.set_xticks(np.linspace(0, 1, 2**(m // 2) + 1), [])
+            ax.set_yticks(np.linspace(0, 1, 2**(m - m // 2) + 1), [])
+            ax.grid(True, lw=0.3)
+            ax.set_aspect("equal")
+            ax.set_title(f"dims ({a},{b})", fontsize=7)
+        axes[i][0].set_ylabel(title, fontsize=6)
+    fig.suptitle(f"One pixel's {spp} samples, drawn by two next_2d calls: (0,1) and (2,3) are requests, "
+                 "the others cross them", fontsize=9)
+    fig.tight_layout()
+    f = out / "pathtrace_pixel_samples.png"
+    fig.savefig(f, dpi=110)
     plt.close(fig)
     return f

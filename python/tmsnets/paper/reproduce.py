@@ -82,7 +82,7 @@ def render_text(res: dict) -> str:
 
 
 def reproduce(out: Path, max_m: int = 20, progress=print, experiment: bool = True, render: bool = True,
-              quick: bool = False) -> list[Path]:
+              quick: bool = False, pathtrace: bool = True, full: bool = False) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     written, sections = [], []
     t0 = time.time()
@@ -198,6 +198,17 @@ def reproduce(out: Path, max_m: int = 20, progress=print, experiment: bool = Tru
                          "tables": ["render_table.md"], "images": ["render_mse.png", "render_crops.png"],
                          "command": "tmsnets render --scene cornell-box --spp N --points NAME -o OUT.exr",
                          "text": render_text(rd)})
+
+    if render and pathtrace:
+        from . import pathtrace as pt
+
+        step("Path tracing: Mitsuba's own `path` with the tmsnets sampler and the baselines ...")
+        res = pt.run(out, quick=not full, full=full, tiny=quick)
+        written += [Path(p) for p in res["files"]]
+        sections.append({"title": "Path tracing: Mitsuba's `path` fed by the tmsnets sampler",
+                         "tables": ["pathtrace_table.md"], "images": ["pathtrace_mse.png", "pathtrace_crops.png"],
+                         "command": "tmsnets render --scene cornell-box --integrator path --spp 64 -o OUT.png",
+                         "text": pt.text(res)})
 
     report.write_index(out, sections)
     written += [out / "index.html", out / "README.md"]
