@@ -599,3 +599,60 @@ def test_sample_count_rounds_up_to_a_power_of_two():
 def test_group_out_of_range_is_refused(group):
     with pytest.raises(Exception, match="group must be in"):
         mi.load_dict({"type": "tmsnets", "group": group})
+
+
+# -- 5. the command line -------------------------------------------------------------------------------
+def _cli(*args, cwd=None):
+    import subprocess
+    import sys
+
+    exe = [sys.executable, "-m", "tmsnets", "render", *args]
+    return subprocess.run(exe, capture_output=True, text=True, cwd=cwd, timeout=300)
+
+
+@pytest.mark.parametrize("flag,bad,known", [("--strategy", "spiral", "cascade, padded, zsobol"),
+                                            ("--points", "nope", "best, new"),
+                                            ("--randomize", "shuffle", "owen, digital, toroidal")])
+def test_cli_refuses_unknown_names_in_one_line(tmp_path, flag, bad, known):
+    r = _cli("--scene", "cornell-box", "--integrator", "path", "--spp", "4", flag, bad, "-o", str(tmp_path / "a.png"))
+    assert r.returncode == 2
+    err = r.stderr.strip().splitlines()
+    assert len(err) == 1 and bad in err[0] and known in err[0], r.stderr
+
+
+def test_cli_refuses_more_than_2_32_samples_in_one_line(tmp_path):
+    for integ in ("path", "tmsnets_direct"):
+        r = _cli("--scene", "cornell-box", "--integrator", integ, "--spp", "2", "--size", "100000",
+                 "-o", str(tmp_path / "a.png"))
+        assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+        assert "2^32" in r.stderr
+
+
+def test_cli_renders_an_xml_scene_with_path_and_the_tmsnets_sampler(tmp_path):
+    import json
+
+    scene = tmp_path / "scene.xml"
+    scene.write_text("""<scene version="3.0.0">
+  <sensor type="perspective"><transform name="to_world"><lookat origin="0,0,4" target="0,0,0" up="0,1,0"/></transform>
+    <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
+    <sampler type="independent"><integer name="sample_count" value="4"/></sampler></sensor>
+  <shape type="sphere"><bsdf type="diffuse"/></shape>
+  <shape type="rectangle"><transform name="to_world"><translate value="0,0,3"/></transform>
+    <emitter type="area"><rgb name="radiance" value="2"/></emitter></shape>
+</scene>""")
+    out = tmp_path / "img.npy"
+    r = _cli("--scene", str(scene), "--integrator", "path", "--spp", "16", "--seed", "3", "-o", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    info = json.loads(r.stdout)
+    assert info["sampler"]["type"] == "tmsnets" and info["spp"] == 16 and info["integrator"] == "path"
+    major = int(str(info["llvm"]).split(".")[0])
+    assert major >= 16  # scripts/install.sh makes sure of it: Mitsuba's path aborts with LLVM 15
+    img = np.load(out)
+    assert img.shape[:2] == (8, 8) and np.isfinite(img).all() and img.mean() > 0
+    # the same command renders the same image
+    out2 = tmp_path / "img2.npy"
+    assert _cli("--scene", str(scene), "--integrator", "path", "--spp", "16", "--seed", "3", "-o", str(out2)).returncode == 0
+    assert np.array_equal(img, np.load(out2))
+    # spp that is no power of two rounds up, with a note
+    r = _cli("--scene", str(scene), "--integrator", "path", "--spp", "12", "-o", str(out2), "--json")
+    assert r.returncode == 0 and json.loads(r.stdout)["spp"] == 16 and "16 spp" in r.stderr

@@ -102,6 +102,7 @@ def llvm_version() -> str | None:
               type=click.Choice(("tmsnets", *MITSUBA_SAMPLERS)), help="the sampler of Mitsuba's integrators")
 @click.option("--strategy", default=None, help="tmsnets sampler: cascade, padded or zsobol (default cascade)")
 @click.option("--randomize", default=None, help="tmsnets sampler: owen, digital or toroidal (default owen)")
+@click.option("--group", type=int, default=None, help="tmsnets sampler, cascade: dimensions per group (default 3; 0: one cascade)")
 @click.option("--points", default=None,
               help="tmsnets sampler: best, new, gk08, sobol, lp, hammersley, pmj02bn, sequence, ... (default best); "
                    "tmsnets_direct: best, new, gk08, sobol-owen, random, jittered, sequence, sequence-early, "
@@ -111,7 +112,7 @@ def llvm_version() -> str | None:
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("-o", "--output", required=True, type=click.Path(dir_okay=False), help="OUT.exr, OUT.npy or OUT.png")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-def render_command(scene, spp, integrator, max_depth, sampler_type, strategy, randomize, points, size, seed,
+def render_command(scene, spp, integrator, max_depth, sampler_type, strategy, randomize, group, points, size, seed,
                    output, as_json):
     """Render a scene; --integrator path renders global illumination with the tmsnets sampler."""
     wh = parse_size(size)
@@ -129,8 +130,8 @@ def render_command(scene, spp, integrator, max_depth, sampler_type, strategy, ra
 
     direct = integrator == "tmsnets_direct"
     if direct:
-        if strategy is not None or randomize is not None or sampler_type != "tmsnets":
-            raise RenderError("--sampler, --strategy and --randomize feed Mitsuba's integrators; "
+        if strategy is not None or randomize is not None or group is not None or sampler_type != "tmsnets":
+            raise RenderError("--sampler, --strategy, --randomize and --group feed Mitsuba's integrators; "
                               "tmsnets_direct takes --points")
         points = points or "best"
         pset = tm.pointsets.get(points)
@@ -144,6 +145,12 @@ def render_command(scene, spp, integrator, max_depth, sampler_type, strategy, ra
             integ["max_depth"] = max_depth
         if sampler_type == "tmsnets":
             opts = {k: v for k, v in (("strategy", strategy), ("randomize", randomize), ("points", points)) if v}
+            if group is not None:
+                if (strategy or "cascade") != "cascade":
+                    raise RenderError("--group is the cascade strategy's")
+                if not 0 <= group <= tm.sampler.DIMENSIONS:
+                    raise RenderError(f"--group must be in 0..{tm.sampler.DIMENSIONS} (0: one cascade), got {group}")
+                opts["group"] = group
             try:
                 sampler = tm.sampler.describe(opts)
             except ValueError as e:
@@ -151,8 +158,9 @@ def render_command(scene, spp, integrator, max_depth, sampler_type, strategy, ra
             actual = 1 << max(spp - 1, 1).bit_length()
             label = f"sampler tmsnets ({sampler['strategy']}, {sampler['points']}, {sampler['randomize']})"
         else:
-            if strategy is not None or randomize is not None or points is not None:
-                raise RenderError(f"--strategy, --randomize and --points are the tmsnets sampler's, not {sampler_type}'s")
+            if strategy is not None or randomize is not None or points is not None or group is not None:
+                raise RenderError(f"--strategy, --randomize, --group and --points are the tmsnets sampler's, "
+                                  f"not {sampler_type}'s")
             sampler = {"type": sampler_type}
             actual = tm.pointsets.get(f"mitsuba:{sampler_type}").sample_count(spp)
             label = f"sampler {sampler_type}"

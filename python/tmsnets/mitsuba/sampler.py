@@ -289,12 +289,10 @@ def _make_class():
             k = dr.opaque(mi.UInt32, self.m)
             pixel = lane >> k
             self.lane_sample = lane - (pixel << k)
-            seed_word = dr.opaque(mi.UInt32, _mix32(self.base_seed, 0x746D73))
-            if dr.is_array_v(seed):
-                seed_word = seed_word ^ mi.UInt32(seed)
-            else:
-                seed_word = seed_word ^ dr.opaque(mi.UInt32, int(seed) & 0xFFFFFFFF)
-            # pbrt's ZSobol scrambles per dimension only: its pixels differ by their Morton index.
+            # Opaque: a new seed must not change the kernel (else every render compiles it again).
+            seed_value = mi.UInt32(seed) if dr.is_array_v(seed) else mi.UInt32(int(seed) & 0xFFFFFFFF)
+            seed_word = seed_value ^ _mix32(self.base_seed, 0x746D73)
+            dr.make_opaque(seed_word)
             if self.strategy != "zsobol":
                 self.pixel_key = _hash(pixel, seed_word)
             else:  # pbrt's ZSobol scrambles per dimension only: its pixels differ by their Morton index

@@ -33,14 +33,24 @@ from ..search.driver import write_atomic
 SCENES = ("cornell-box", "veach-mis", "dof", "edges")
 MAX_DEPTH = 5
 # name -> sampler dict (sample_count is added per render). Groups: ours, pbrt-v4's, Mitsuba's.
+def _ours(strategy: str, points: str, randomize: str, group: int | None = None) -> dict:
+    d = {"type": "tmsnets", "strategy": strategy, "points": points, "randomize": randomize}
+    if group is not None:
+        d["group"] = group
+    return d
+
+
 OURS = {
     "tmsnets": {"type": "tmsnets"},  # the defaults
-    "cascade-best-digital": {"type": "tmsnets", "strategy": "cascade", "points": "best", "randomize": "digital"},
-    "cascade-best-toroidal": {"type": "tmsnets", "strategy": "cascade", "points": "best", "randomize": "toroidal"},
-    "cascade-sobol-owen": {"type": "tmsnets", "strategy": "cascade", "points": "sobol", "randomize": "owen"},
-    "cascade-lp-owen": {"type": "tmsnets", "strategy": "cascade", "points": "lp", "randomize": "owen"},
-    "padded-best-owen": {"type": "tmsnets", "strategy": "padded", "points": "best", "randomize": "owen"},
-    "padded-best-toroidal": {"type": "tmsnets", "strategy": "padded", "points": "best", "randomize": "toroidal"},
+    **{f"cascade3-{r}": _ours("cascade", "cascade3", r, 3) for r in ("digital", "toroidal")},
+    **{f"best3-{r}": _ours("cascade", "best3", r, 3) for r in ("owen", "toroidal")},
+    **{f"cascade-best-{r}": _ours("cascade", "best", r, 0) for r in ("owen", "digital", "toroidal")},
+    "cascade-sobol-owen": _ours("cascade", "sobol", "owen", 0),
+    **{f"padded-best-{r}": _ours("padded", "best", r) for r in ("owen", "digital", "toroidal")},
+    "padded-gk08-toroidal": _ours("padded", "gk08", "toroidal"),
+    "padded-new-toroidal": _ours("padded", "new", "toroidal"),
+    "padded-sobol-toroidal": _ours("padded", "sobol", "toroidal"),
+    "padded-lp-toroidal": _ours("padded", "lp", "toroidal"),
 }
 PBRT = {
     "pbrt:zsobol": {"type": "tmsnets", "strategy": "zsobol", "points": "sobol", "randomize": "owen"},
@@ -62,7 +72,7 @@ def settings(quick: bool = True, full: bool = False, tiny: bool = False) -> dict
         return dict(size=64, spps=[4, 16, 64, 256, 1024], seeds=list(range(1, 9)), ref_spp=4096, ref_renders=256,
                     samplers=list(SAMPLERS), scenes=list(SCENES))
     if quick:
-        return dict(size=24, spps=[4, 16, 64, 256], seeds=list(range(1, 9)), ref_spp=4096, ref_renders=48,
+        return dict(size=32, spps=[4, 16, 64, 256], seeds=list(range(1, 9)), ref_spp=4096, ref_renders=48,
                     samplers=list(SAMPLERS), scenes=list(SCENES))
     raise ValueError("choose quick or full")
 
