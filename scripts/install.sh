@@ -9,7 +9,7 @@ fi
 PY=${PYTHON:-python3}
 [ -x .venv/bin/python ] || "$PY" -m venv .venv
 .venv/bin/python -m pip install -q --upgrade pip
-.venv/bin/python -m pip install -q -e ".[test,dask,render]"
+.venv/bin/python -m pip install -q -e ".[test,dask,render,docs]"
 # Mitsuba's llvm_* variants JIT-compile through the system's libLLVM; its `path` integrator needs
 # LLVM >= 16 (15 aborts). Install one where we can (root with apt), else say exactly what is needed.
 bash scripts/llvm.sh .venv/bin/python
