@@ -48,10 +48,12 @@ nav:
           - tmsnets.search.driver: reference/api/search.md
           - tmsnets.mitsuba: reference/api/mitsuba.md
       - Rust crate: reference/rust.md
+      - Architecture: architecture.md
   - Results:
       - Best known nets: results/records.md
       - Sequence bounds and proofs: results/sequences.md
       - Experiments: results/experiments.md
+      - Path tracing: results/pathtracing.md
       - "Notes: Part II (GK08)": results/gk08.md
   - Benchmarks: benchmarks.md
 

@@ -1,6 +1,7 @@
-"""The user's manual (docs/, mkdocs.yml) cannot rot: every example in it runs, and the site builds.
+"""The user's manual (docs/, mkdocs.yml) and the README cannot rot: every example in them runs, and the
+site builds.
 
-Fenced code blocks in docs/*.md are collected by a small parser (stdlib only) and run:
+Fenced code blocks in README.md and docs/*.md are collected by a small parser (stdlib only) and run:
 
 - ``python``: the blocks of one page run in order in one namespace (cwd: a temporary directory per page).
   A top-level expression whose last line ends in ``# -> TEXT`` must have ``repr(value)`` matching TEXT.
@@ -254,7 +255,10 @@ def run_blocks(blocks: list[Block], cwd: Path) -> int:
 
 # --- the manual's examples ---------------------------------------------------------------------------
 
-@pytest.mark.parametrize("page", PAGES, ids=[str(p.relative_to(DOCS)) for p in PAGES])
+EXAMPLE_PAGES = [ROOT / "README.md", *PAGES]  # the README's examples run too
+
+
+@pytest.mark.parametrize("page", EXAMPLE_PAGES, ids=[str(p.relative_to(ROOT)) for p in EXAMPLE_PAGES])
 def test_examples(page, tmp_path):
     blocks = parse_markdown(page.read_text(), str(page.relative_to(ROOT)))
     for b in blocks:

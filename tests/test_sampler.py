@@ -656,3 +656,18 @@ def test_cli_renders_an_xml_scene_with_path_and_the_tmsnets_sampler(tmp_path):
     # spp that is no power of two rounds up, with a note
     r = _cli("--scene", str(scene), "--integrator", "path", "--spp", "12", "-o", str(out2), "--json")
     assert r.returncode == 0 and json.loads(r.stdout)["spp"] == 16 and "16 spp" in r.stderr
+
+
+def test_what_llvm_15_aborted_renders_with_the_llvm_dr_jit_uses():
+    # directional and constant emitters, a cylinder, the gaussian filter and `path`: each aborted inside
+    # Mitsuba with libLLVM 15; scripts/install.sh makes sure of >= 16
+    assert dr.detail.llvm_version()[0] >= 16
+    T = mi.ScalarTransform4f
+    d = {"type": "scene", "integrator": {"type": "path", "max_depth": 4},
+         "sensor": {"type": "perspective", "to_world": T().look_at(origin=[0, 0, 5], target=[0, 0, 0], up=[0, 1, 0]),
+                    "film": {"type": "hdrfilm", "width": 8, "height": 8, "rfilter": {"type": "gaussian"}},
+                    "sampler": tmsnets(16)},
+         "sun": {"type": "directional", "direction": [0, 0, -1]}, "sky": {"type": "constant"},
+         "rod": {"type": "cylinder", "radius": 0.5, "bsdf": {"type": "diffuse"}}}
+    img = render(mi.load_dict(d), 1)
+    assert np.isfinite(img).all() and img.mean() > 0

@@ -190,20 +190,25 @@ def printed_matrices() -> list[tuple[str, int, list[int], int]]:
 
 
 def hammersley(m: int) -> Net:
+    """Hammersley's net: C2 = identity (d2 = 2 for every m)."""
     return construction("hammersley", m)
 
 
 def larcher_pillichshammer(m: int) -> Net:
+    """Larcher–Pillichshammer's net: C2 = the upper-triangular all-ones matrix."""
     return construction("lp", m)
 
 
 def new_construction(m: int) -> Net:
+    """The paper's new construction (Sect. 3.3): block-diagonal C2 around eq. (4)'s or Fig. 11's matrix."""
     return construction("new", m)
 
 
 def gk08(m: int) -> Net:
+    """Part II's permutation (0,m,2)-net (Grünschloß & Keller 2008)."""
     return construction("gk08", m)
 
 
 def sobol(m: int, s: int = 2) -> Net:
+    """Sobol's digital net in s dimensions (Joe & Kuo's polynomials)."""
     return construction("sobol", m, s)

@@ -104,7 +104,8 @@ def llvm_version() -> str | None:
 @click.option("--randomize", default=None, help="tmsnets sampler: owen, digital or toroidal (default owen)")
 @click.option("--group", type=int, default=None, help="tmsnets sampler, cascade: dimensions per group (default 3; 0: one cascade)")
 @click.option("--points", default=None,
-              help="tmsnets sampler: best, new, gk08, sobol, lp, hammersley, pmj02bn, sequence, ... (default best); "
+              help="tmsnets sampler: cascade3, best, new, gk08, sobol, lp, hammersley, pascal, pmj02bn, sequence, "
+                   "best3, ... (default cascade3; zsobol takes none); "
                    "tmsnets_direct: best, new, gk08, sobol-owen, random, jittered, sequence, sequence-early, "
                    "sequence-full, pmj02bn, mitsuba:independent, mitsuba:stratified, mitsuba:multijitter, "
                    "mitsuba:ldsampler, mitsuba:orthogonal (default best)")

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 DEFAULT_VARIANT = "llvm_ad_rgb"
 INSTALL_HINT = "pip install 'tmsnets[render]'"
-LLVM_HINT = ("Mitsuba's llvm_ad_rgb variant needs the system's libLLVM, which was not found: install it "
-             "(e.g. apt-get install libllvm15, or brew install llvm) or point DRJIT_LIBLLVM_PATH at libLLVM.so")
+LLVM_HINT = ("Mitsuba's llvm_ad_rgb variant needs the system's libLLVM (>= 16 for the path integrator), which was "
+             "not found: install it (e.g. apt-get install libllvm19, or brew install llvm) or point "
+             "DRJIT_LIBLLVM_PATH at libLLVM.so")
 
 try:
     import drjit as dr

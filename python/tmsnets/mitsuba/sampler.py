@@ -156,6 +156,7 @@ def fast_owen(v, seed):
 
 
 def randomize(v, key, how: str):
+    """Randomise uint32 fixed-point values `v` with the 32-bit `key`: owen, digital (XOR) or toroidal (+)."""
     if how == "owen":
         return fast_owen(v, key)
     if how == "digital":

@@ -59,6 +59,9 @@ PBRT = {
 }
 MITSUBA = {f"mitsuba:{s}": {"type": s} for s in ("independent", "stratified", "multijitter", "ldsampler")}
 SAMPLERS = {**OURS, **PBRT, **MITSUBA}
+# The quick default's: our strongest variants of the exploratory runs and every baseline.
+QUICK = ["tmsnets", "cascade3-digital", "cascade-best-toroidal", "padded-best-toroidal", "padded-lp-toroidal",
+         "padded-best-digital", *PBRT, *MITSUBA]
 BASELINES = (*PBRT, *(s for s in MITSUBA if s != "mitsuba:independent"))
 TRIM = 0.001  # the largest 0.1 % of per-pixel errors are left out
 
@@ -69,11 +72,11 @@ def settings(quick: bool = True, full: bool = False, tiny: bool = False) -> dict
                     samplers=["tmsnets", "pbrt:zsobol", "pbrt:padded-sobol", "mitsuba:independent", "mitsuba:ldsampler"],
                     scenes=list(SCENES))
     if full:
-        return dict(size=64, spps=[4, 16, 64, 256, 1024], seeds=list(range(1, 9)), ref_spp=4096, ref_renders=256,
+        return dict(size=64, spps=[4, 16, 64, 256, 1024], seeds=list(range(1, 17)), ref_spp=4096, ref_renders=256,
                     samplers=list(SAMPLERS), scenes=list(SCENES))
-    if quick:
-        return dict(size=32, spps=[4, 16, 64, 256], seeds=list(range(1, 9)), ref_spp=4096, ref_renders=48,
-                    samplers=list(SAMPLERS), scenes=list(SCENES))
+    if quick:  # about 8 minutes on 2 cores
+        return dict(size=24, spps=[4, 16, 64, 256], seeds=list(range(1, 9)), ref_spp=4096, ref_renders=64,
+                    samplers=list(QUICK), scenes=list(SCENES))
     raise ValueError("choose quick or full")
 
 
@@ -101,6 +104,9 @@ class Renderer:
     def render(self, scene: str, sampler: str, spp: int, seed: int) -> tuple[np.ndarray, float]:
         key = (scene, sampler, spp)
         if key not in self._scenes:
+            # One loaded scene at a time (jobs come grouped by scene, sampler and spp): hundreds of
+            # loaded scenes in one process made every render several times slower.
+            self._scenes.clear()
             d = self.tm.scenes.builtin(scene, self.size, self.size, {"type": "path", "max_depth": MAX_DEPTH})
             spec = dict(SAMPLERS[sampler], sample_count=spp)
             if spec["type"] == "tmsnets":
@@ -222,15 +228,49 @@ def collect(done: dict, cfg: dict, refs: dict, r: Renderer) -> dict:
         res["scenes"][scene] = {"samplers": per, "reference_mse": ref_mse, "smallest_mse": smallest,
                                 "reference_noise_ratio": ref_mse / smallest, "comparisons": comparisons}
     # One overall figure per sampler: geometric-mean MSE ratio to the best baseline over scenes and spp.
-    gm = {}
-    for s in cfg["samplers"]:
-        logs = []
-        for scene, sr in res["scenes"].items():
-            for i, c in enumerate(sr["comparisons"]):
-                logs.append(math.log(sr["samplers"][s]["rows"][i]["mse"] / sr["samplers"][c["best_baseline"]]["rows"][i]["mse"]))
-        gm[s] = float(math.exp(np.mean(logs)))
-    res["geomean_ratio_to_best_baseline"] = gm
+    for key, field in (("geomean_ratio_to_best_baseline", "mse"), ("geomean_relmse_ratio_to_best_baseline", "relmse")):
+        gm = {}
+        for s in cfg["samplers"]:
+            logs = []
+            for scene, sr in res["scenes"].items():
+                for i, c in enumerate(sr["comparisons"]):
+                    logs.append(math.log(sr["samplers"][s]["rows"][i][field]
+                                         / sr["samplers"][c["best_baseline"]]["rows"][i][field]))
+            gm[s] = float(math.exp(np.mean(logs)))
+        res[key] = gm
+    res["dmin_study"] = dmin_study(res, cfg)
     return res
+
+
+DMIN_NETS = ("best", "gk08", "new", "sobol", "lp")  # padded with a toroidal shift, which keeps d_min
+
+
+def dmin_study(res: dict, cfg: dict) -> list[dict]:
+    """Does d_min predict the image error? The same strategy (padded, toroidal shift: every pixel sees
+    the net with its d_min) fed by nets of different d_min: Spearman's rank correlation of d_min with
+    the MSE per (scene, spp); negative means a larger d_min gave a lower error."""
+    from scipy import stats
+
+    from ..mitsuba import sampler as tms
+
+    names = [f"padded-{n}-toroidal" for n in DMIN_NETS if f"padded-{n}-toroidal" in cfg["samplers"]]
+    if len(names) < 3:
+        return []
+    rows = []
+    for i, n in enumerate(cfg["spps"]):
+        m = n.bit_length() - 1
+        d2 = {}
+        for name in names:
+            t = tms.net_table(name.split("-")[1], m).astype(np.int64) >> (32 - m)
+            import tmsnets as tn
+
+            d2[name] = tn.min_distance2(t, m)
+        for scene, sr in res["scenes"].items():
+            mse = [sr["samplers"][name]["rows"][i]["mse"] for name in names]
+            rho = float(stats.spearmanr([d2[x] for x in names], mse).statistic) if len(set(d2.values())) > 1 else float("nan")
+            rows.append({"scene": scene, "spp": n, "d2": [d2[x] for x in names], "mse": mse, "rho": rho,
+                         "nets": [x.split("-")[1] for x in names]})
+    return rows
 
 
 def markdown(res: dict) -> str:
@@ -254,10 +294,20 @@ def markdown(res: dict) -> str:
             lines.append(f"| {c['spp']} | {c['best_baseline']} | {c['best_ours']} | {c['ratio']:.2f} ({c['p']:.2g}) | "
                          f"{c['default_ratio']:.2f} ({c['default_p']:.2g}) |")
         lines.append("")
-    lines += ["Geometric-mean MSE ratio to the best baseline of each (scene, spp):", "",
-              "| sampler | ratio |", "|---|---|"]
+    if res.get("dmin_study"):
+        st = res["dmin_study"]
+        lines += ["Does d_min predict the error? Nets padded with a toroidal shift (which keeps d_min): Spearman's "
+                  f"rank correlation of d_min with the MSE over {', '.join(st[0]['nets'])} "
+                  "(negative: a larger d_min gave a lower error).", "",
+                  "| scene | " + " | ".join(f"{n} spp" for n in cfg["spps"]) + " |", "|---|" + "---|" * len(cfg["spps"])]
+        for scene in res["scenes"]:
+            lines.append(f"| {scene} | " + " | ".join(f"{r['rho']:+.2f}" for r in st if r["scene"] == scene) + " |")
+        lines.append("")
+    lines += ["Geometric-mean ratio to the best baseline (by MSE) of each (scene, spp), over all scenes and spp:", "",
+              "| sampler | MSE ratio | relMSE ratio |", "|---|---|---|"]
+    rel = res["geomean_relmse_ratio_to_best_baseline"]
     for s, g in sorted(res["geomean_ratio_to_best_baseline"].items(), key=lambda kv: kv[1]):
-        lines.append(f"| {s} | {g:.2f} |")
+        lines.append(f"| {s} | {g:.2f} | {rel[s]:.2f} |")
     return "\n".join(lines) + "\n"
 
 
