@@ -55,6 +55,7 @@ nav:
       - Experiments: results/experiments.md
       - Path tracing: results/pathtracing.md
       - "Notes: Part II (GK08)": results/gk08.md
+      - Benchmark history: results/benchmark-history.md
   - Benchmarks: benchmarks.md
 
 plugins:
