@@ -2,6 +2,7 @@
 """Benchmark of the tmsnets sampler and the tmsnets_direct integrator against Mitsuba's own, in one run.
 
     python benches/bench_render.py [--quick] [--size 128] [--spp 256] [--repeats 7] [--experiment DIR] [--out BENCHMARKS.md]
+    python benches/bench_render.py --path-only [--repeats 7] [--out BENCHMARKS.md]   # part 0 alone
 
 0. Time per render of Mitsuba's `path` (max_depth 5, 64 spp) with the tmsnets sampler (its strategies)
    and with Mitsuba's `independent` and `ldsampler`, round-robin, first render not timed; the ratio
@@ -81,8 +82,8 @@ def bench_speed(size: int, spp: int, repeats: int) -> list[dict]:
 PATH_SAMPLERS = {
     "independent": {"type": "independent"},
     "ldsampler": {"type": "ldsampler"},
-    "tmsnets (cascade, best, owen)": {"type": "tmsnets"},
-    "tmsnets padded best owen": {"type": "tmsnets", "strategy": "padded"},
+    "tmsnets default (cascade of cascade3, groups of 3, owen)": {"type": "tmsnets"},
+    "tmsnets padded best toroidal": {"type": "tmsnets", "strategy": "padded", "points": "best", "randomize": "toroidal"},
     "tmsnets zsobol": {"type": "tmsnets", "strategy": "zsobol"},
 }
 
@@ -190,12 +191,24 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=7)
     ap.add_argument("--experiment", type=Path, default=None, help="folder of the render experiment's results")
     ap.add_argument("--out", type=Path, default=None, help="append the section to this markdown file")
+    ap.add_argument("--path-only", action="store_true", help="only Mitsuba's path with the samplers (part 0)")
     args = ap.parse_args()
     if args.quick:
         args.size, args.spp, args.repeats = 32, 16, 2
     t0 = time.time()
     args.path_size = 32 if args.quick else 64
     path_rows = bench_path(args.path_size, 64, args.repeats)
+    if args.path_only:
+        import drjit as dr
+        import mitsuba as mi
+
+        head = [f"## Rendering: the tmsnets sampler in Mitsuba's path ({datetime.date.today().isoformat()})", "",
+                f"`{' '.join(shlex.quote(a) for a in ['python', 'benches/bench_render.py', *sys.argv[1:]])}` — "
+                f"Mitsuba {mi.__version__}, Dr.Jit {dr.__version__}, LLVM {'.'.join(map(str, dr.detail.llvm_version()))}, "
+                f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores, load average {loadavg()} at the end, "
+                f"{time.time() - t0:.0f} s. The first render of each (kernel compilation) is not timed."]
+        emit("\n".join(["", *head, *path_report(path_rows, args.path_size, 64, args.repeats)]) + "\n", args.out)
+        return 0
     speed = bench_speed(args.size, args.spp, args.repeats)
     res = None if args.quick and args.experiment is None else experiment_ratios(args.experiment or Path("paper-out/render"))
     text = report(speed, res, args, time.time() - t0, path_rows)

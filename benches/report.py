@@ -1,5 +1,6 @@
 """What every benchmark shares: progress on stderr, the Markdown section on stdout and, with --out,
-appended to a file (BENCHMARKS.md is a log of dated sections, so a run adds one and never overwrites)."""
+appended to a file (a run appends its dated section and never overwrites; in BENCHMARKS.md the older section of
+the same benchmark then moves to docs/results/benchmark-history.md)."""
 from __future__ import annotations
 
 import sys

@@ -671,3 +671,12 @@ def test_what_llvm_15_aborted_renders_with_the_llvm_dr_jit_uses():
          "rod": {"type": "cylinder", "radius": 0.5, "bsdf": {"type": "diffuse"}}}
     img = render(mi.load_dict(d), 1)
     assert np.isfinite(img).all() and img.mean() > 0
+
+
+@pytest.mark.parametrize("integrator", [{"type": "direct"}, {"type": "volpath", "max_depth": 4},
+                                        {"type": "aov", "aovs": "dd:depth,nn:sh_normal"},
+                                        {"type": "tmsnets_direct", "points": "best"}])
+def test_mitsubas_other_integrators_render_with_the_sampler(integrator):
+    sc = mi.load_dict(box(tmsnets(16), size=8, integrator=integrator))
+    a, b = render(sc, 4), render(sc, 4)
+    assert np.isfinite(a).all() and a.mean() > 0 and np.array_equal(a, b)

@@ -349,6 +349,7 @@ def plot_crops(res: dict, cfg: dict, refs: dict, cache: Path, out: Path) -> Path
                              squeeze=False)
     for i, scene in enumerate(scenes):
         ref = refs[scene][0]
+        vmax = None  # one colour scale per scene: the first sampler's 99th percentile of squared error
         axes[i][0].imshow(np.clip(ref, 0, 1) ** (1 / 2.2))
         axes[i][0].set_title("reference", fontsize=6)
         for k, s in enumerate(show):
@@ -358,9 +359,10 @@ def plot_crops(res: dict, cfg: dict, refs: dict, cache: Path, out: Path) -> Path
             img = np.load(f)
             axes[i][1 + 2 * k].imshow(np.clip(img, 0, 1) ** (1 / 2.2))
             axes[i][1 + 2 * k].set_title(f"{s} {n} spp", fontsize=5)
-            axes[i][2 + 2 * k].imshow(((img - ref) ** 2).mean(-1), cmap="magma",
-                                     vmax=float(np.quantile(((img - ref) ** 2).mean(-1), 0.99)) or None)
-            axes[i][2 + 2 * k].set_title("squared error", fontsize=5)
+            err = ((img - ref) ** 2).mean(-1)
+            vmax = vmax or float(np.quantile(err, 0.99)) or None
+            axes[i][2 + 2 * k].imshow(err, cmap="magma", vmin=0, vmax=vmax)
+            axes[i][2 + 2 * k].set_title("squared error (one scale per row)", fontsize=5)
     for ax in axes.ravel():
         ax.set_xticks([])
         ax.set_yticks([])
