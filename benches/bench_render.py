@@ -49,6 +49,24 @@ def loadavg() -> str:
         return "?"
 
 
+def round_robin(loaded: dict, spp: int, repeats: int) -> dict[str, list[float]]:
+    """Seconds per render of each loaded scene, `repeats` rounds in turn (a change of load hits all
+    alike); a first round compiles the kernels and is not timed."""
+    import drjit as dr
+    import mitsuba as mi
+
+    times = {k: [] for k in loaded}
+    for r in range(repeats + 1):
+        for k, sc in loaded.items():
+            t0 = time.perf_counter()
+            img = mi.render(sc, spp=spp, seed=r)
+            dr.eval(img)
+            dr.sync_thread()
+            if r:
+                times[k].append(time.perf_counter() - t0)
+    return times
+
+
 def bench_speed(size: int, spp: int, repeats: int) -> list[dict]:
     import drjit as dr
     import mitsuba as mi
@@ -61,15 +79,7 @@ def bench_speed(size: int, spp: int, repeats: int) -> list[dict]:
         variants = {"mitsuba direct": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}}
         variants.update({f"tmsnets_direct {p}": {"type": "tmsnets_direct", "points": p} for p in POINTS})
         loaded = {k: mi.load_dict(tm.scenes.builtin(scene, size, size, v)) for k, v in variants.items()}
-        times = {k: [] for k in loaded}
-        for r in range(repeats + 1):
-            for k, sc in loaded.items():
-                t0 = time.perf_counter()
-                img = mi.render(sc, spp=spp, seed=r)
-                dr.eval(img)
-                dr.sync_thread()
-                if r:  # the first round compiles the kernels
-                    times[k].append(time.perf_counter() - t0)
+        times = round_robin(loaded, spp, repeats)
         base = statistics.median(times["mitsuba direct"])
         for k, ts in times.items():
             med = statistics.median(ts)
@@ -102,15 +112,7 @@ def bench_path(size: int, spp: int, repeats: int) -> list[dict]:
             d = tm.scenes.builtin(scene, size, size, {"type": "path", "max_depth": 5})
             d["sensor"]["sampler"] = dict(v, sample_count=spp, **({"film_width": size} if v["type"] == "tmsnets" else {}))
             loaded[k] = mi.load_dict(d)
-        times = {k: [] for k in loaded}
-        for r in range(repeats + 1):
-            for k, sc in loaded.items():
-                t0 = time.perf_counter()
-                img = mi.render(sc, spp=spp, seed=r)
-                dr.eval(img)
-                dr.sync_thread()
-                if r:
-                    times[k].append(time.perf_counter() - t0)
+        times = round_robin(loaded, spp, repeats)
         base = statistics.median(times["independent"])
         for k, ts in times.items():
             med = statistics.median(ts)

@@ -91,3 +91,28 @@ def gk08_points(m):
             for w in range(2**h):
                 pts.add(((radical_inverse_grid(d, h, m) + d // 4 + 2 ** (h - 2) * (w + 1)) % n, (d + w * 2**h) % n))
     return pts
+
+
+def welch(a, b):
+    """Per pixel and channel: Welch's t of the means of renders a and b (stacks of images), and its
+    degrees of freedom."""
+    ma, mb = a.mean(0), b.mean(0)
+    va, vb = a.var(0, ddof=1) / len(a), b.var(0, ddof=1) / len(b)
+    se2 = va + vb
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.where(se2 > 0, (ma - mb) / np.sqrt(se2), np.where(ma == mb, 0.0, np.inf))
+        dof = np.where(se2 > 0, se2**2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1)), 1.0)
+    return t, np.maximum(dof, 1.0)
+
+
+def same_expectation(a, b, alpha=1e-4):
+    """Bonferroni over every pixel and channel (family-wise error alpha), and a chi-square test of the
+    sum of t^2 (sensitive to a small shift everywhere). Returns (ok, worst p, chi2 p)."""
+    from scipy import stats
+
+    t, dof = welch(a, b)
+    p = 2 * stats.t.sf(np.abs(t), dof)
+    n = p.size
+    z2 = stats.norm.isf(stats.t.sf(np.abs(t), dof)) ** 2  # t -> equivalent normal, squared
+    chi_p = stats.chi2.sf(z2.sum(), n)
+    return bool(p.min() > alpha / n and chi_p > alpha), float(p.min() * n), float(chi_p)

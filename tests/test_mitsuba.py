@@ -22,6 +22,7 @@ from scipy import stats  # noqa: E402
 import tmsnets as tn  # noqa: E402
 import tmsnets.mitsuba as tm  # noqa: E402
 from tmsnets.mitsuba import pointsets as ps  # noqa: E402
+from reference import same_expectation, welch  # noqa: E402,F401
 
 mi.set_log_level(mi.LogLevel.Error)
 MITSUBA_DIRECT = {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
@@ -30,28 +31,6 @@ MITSUBA_DIRECT = {"type": "direct", "emitter_samples": 1, "bsdf_samples": 0}
 def renders(scene_dict_fn, integrator, n_renders, spp, seed0):
     sc = mi.load_dict(scene_dict_fn(integrator))
     return np.stack([np.asarray(mi.render(sc, spp=spp, seed=seed0 + k), dtype=np.float64) for k in range(n_renders)])
-
-
-def welch(a, b):
-    """Per pixel and channel: Welch's t of the means of renders a and b, and its degrees of freedom."""
-    ma, mb = a.mean(0), b.mean(0)
-    va, vb = a.var(0, ddof=1) / len(a), b.var(0, ddof=1) / len(b)
-    se2 = va + vb
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(se2 > 0, (ma - mb) / np.sqrt(se2), np.where(ma == mb, 0.0, np.inf))
-        dof = np.where(se2 > 0, se2**2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1)), 1.0)
-    return t, np.maximum(dof, 1.0)
-
-
-def same_expectation(a, b, alpha=1e-4):
-    """Bonferroni over every pixel and channel (family-wise error alpha), and a chi-square test of the
-    sum of t^2 (sensitive to a small shift everywhere). Returns (ok, worst p, chi2 p)."""
-    t, dof = welch(a, b)
-    p = 2 * stats.t.sf(np.abs(t), dof)
-    n = p.size
-    z2 = stats.norm.isf(stats.t.sf(np.abs(t), dof)) ** 2  # t -> equivalent normal, squared
-    chi_p = stats.chi2.sf(z2.sum(), n)
-    return bool(p.min() > alpha / n and chi_p > alpha), float(p.min() * n), float(chi_p)
 
 
 @pytest.fixture(scope="module")

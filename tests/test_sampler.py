@@ -18,6 +18,7 @@ from scipy import stats  # noqa: E402
 import tmsnets as tn  # noqa: E402
 import tmsnets.mitsuba as tm  # noqa: E402
 from tmsnets.mitsuba import sampler as tms  # noqa: E402
+from reference import same_expectation, welch  # noqa: E402,F401
 
 mi.set_log_level(mi.LogLevel.Error)
 
@@ -60,29 +61,6 @@ def tmsnets(spp: int = 16, **kw) -> dict:
     if kw.get("strategy") == "zsobol":  # pbrt's ZSobol takes neither (it is Owen-scrambled Sobol')
         kw = {k: v for k, v in kw.items() if k not in ("points", "randomize")}
     return {"type": "tmsnets", "sample_count": spp, **kw}
-
-
-def welch(a, b):
-    """Per pixel and channel: Welch's t of the means of renders a and b, and its degrees of freedom
-    (as in tests/test_mitsuba.py)."""
-    ma, mb = a.mean(0), b.mean(0)
-    va, vb = a.var(0, ddof=1) / len(a), b.var(0, ddof=1) / len(b)
-    se2 = va + vb
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(se2 > 0, (ma - mb) / np.sqrt(se2), np.where(ma == mb, 0.0, np.inf))
-        dof = np.where(se2 > 0, se2**2 / (va**2 / (len(a) - 1) + vb**2 / (len(b) - 1)), 1.0)
-    return t, np.maximum(dof, 1.0)
-
-
-def same_expectation(a, b, alpha=1e-4):
-    """Bonferroni over every pixel and channel (family-wise error alpha), and a chi-square test of the
-    sum of t^2 (sensitive to a small shift everywhere). Returns (ok, worst p, chi2 p)."""
-    t, dof = welch(a, b)
-    p = 2 * stats.t.sf(np.abs(t), dof)
-    n = p.size
-    z2 = stats.norm.isf(stats.t.sf(np.abs(t), dof)) ** 2
-    chi_p = stats.chi2.sf(z2.sum(), n)
-    return bool(p.min() > alpha / n and chi_p > alpha), float(p.min() * n), float(chi_p)
 
 
 def load_sampler(strategy, randomize, points, m, group=None, **kw):
