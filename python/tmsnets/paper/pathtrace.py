@@ -51,6 +51,9 @@ OURS = {
     "padded-new-toroidal": _ours("padded", "new", "toroidal"),
     "padded-sobol-toroidal": _ours("padded", "sobol", "toroidal"),
     "padded-lp-toroidal": _ours("padded", "lp", "toroidal"),
+    "padded-hammersley-toroidal": _ours("padded", "hammersley", "toroidal"),
+    "padded-pascal-toroidal": _ours("padded", "pascal", "toroidal"),
+    "padded-cascade3-toroidal": _ours("padded", "cascade3", "toroidal"),
 }
 PBRT = {
     "pbrt:zsobol": {"type": "tmsnets", "strategy": "zsobol", "points": "sobol", "randomize": "owen"},
@@ -238,19 +241,23 @@ def collect(done: dict, cfg: dict, refs: dict, r: Renderer) -> dict:
                                          / sr["samplers"][c["best_baseline"]]["rows"][i][field]))
             gm[s] = float(math.exp(np.mean(logs)))
         res[key] = gm
-    res["dmin_study"] = dmin_study(res, cfg)
+    res["objective_study"] = objective_study(res, cfg)
     return res
 
 
-DMIN_NETS = ("best", "gk08", "new", "sobol", "lp")  # padded with a toroidal shift, which keeps d_min
+DMIN_NETS = ("best", "gk08", "new", "sobol", "lp", "hammersley", "pascal", "cascade3")  # padded, toroidal shift
 
 
-def dmin_study(res: dict, cfg: dict) -> list[dict]:
-    """Does d_min predict the image error? The same strategy (padded, toroidal shift: every pixel sees
-    the net with its d_min) fed by nets of different d_min: Spearman's rank correlation of d_min with
-    the MSE per (scene, spp); negative means a larger d_min gave a lower error."""
+def objective_study(res: dict, cfg: dict) -> list[dict]:
+    """Which exact objective of a net predicts the image error? The same strategy (padded, toroidal
+    shift: every pixel sees the net with its d_min and its shift variance) fed by nets that differ in
+    them: Spearman's rank correlation with the MSE per (scene, spp) of the net's d2 (toroidal d_min²)
+    and of its shift-variance figure of merit (tmsnets.shift_variance: smaller is better). A good
+    objective has a negative correlation for d2 and a positive one for the figure of merit."""
+    import tmsnets as tn
     from scipy import stats
 
+    from .. import shift_variance
     from ..mitsuba import sampler as tms
 
     names = [f"padded-{n}-toroidal" for n in DMIN_NETS if f"padded-{n}-toroidal" in cfg["samplers"]]
@@ -259,17 +266,20 @@ def dmin_study(res: dict, cfg: dict) -> list[dict]:
     rows = []
     for i, n in enumerate(cfg["spps"]):
         m = n.bit_length() - 1
-        d2 = {}
+        d2, fom = {}, {}
         for name in names:
             t = tms.net_table(name.split("-")[1], m).astype(np.int64) >> (32 - m)
-            import tmsnets as tn
-
             d2[name] = tn.min_distance2(t, m)
+            fom[name] = shift_variance.cross_term(t, m)  # ranks as the figure of merit does
         for scene, sr in res["scenes"].items():
             mse = [sr["samplers"][name]["rows"][i]["mse"] for name in names]
-            rho = float(stats.spearmanr([d2[x] for x in names], mse).statistic) if len(set(d2.values())) > 1 else float("nan")
-            rows.append({"scene": scene, "spp": n, "d2": [d2[x] for x in names], "mse": mse, "rho": rho,
-                         "nets": [x.split("-")[1] for x in names]})
+
+            def rho(obj):
+                vals = [obj[x] for x in names]
+                return float(stats.spearmanr(vals, mse).statistic) if len(set(vals)) > 1 else float("nan")
+
+            rows.append({"scene": scene, "spp": n, "nets": [x.split("-")[1] for x in names],
+                         "d2": [d2[x] for x in names], "mse": mse, "rho_d2": rho(d2), "rho_shift_variance": rho(fom)})
     return rows
 
 
@@ -294,14 +304,15 @@ def markdown(res: dict) -> str:
             lines.append(f"| {c['spp']} | {c['best_baseline']} | {c['best_ours']} | {c['ratio']:.2f} ({c['p']:.2g}) | "
                          f"{c['default_ratio']:.2f} ({c['default_p']:.2g}) |")
         lines.append("")
-    if res.get("dmin_study"):
-        st = res["dmin_study"]
-        lines += ["Does d_min predict the error? Nets padded with a toroidal shift (which keeps d_min): Spearman's "
-                  f"rank correlation of d_min with the MSE over {', '.join(st[0]['nets'])} "
-                  "(negative: a larger d_min gave a lower error).", "",
+    if res.get("objective_study"):
+        st = res["objective_study"]
+        lines += ["Which objective predicts the error? Nets padded with a toroidal shift (which keeps d_min and the "
+                  f"shift variance): Spearman's rank correlation with the MSE over {', '.join(st[0]['nets'])} of "
+                  "d2 (a good objective: negative) / of the shift-variance figure of merit (a good one: positive).", "",
                   "| scene | " + " | ".join(f"{n} spp" for n in cfg["spps"]) + " |", "|---|" + "---|" * len(cfg["spps"])]
         for scene in res["scenes"]:
-            lines.append(f"| {scene} | " + " | ".join(f"{r['rho']:+.2f}" for r in st if r["scene"] == scene) + " |")
+            lines.append(f"| {scene} | " + " | ".join(f"{r['rho_d2']:+.2f} / {r['rho_shift_variance']:+.2f}"
+                                                      for r in st if r["scene"] == scene) + " |")
         lines.append("")
     lines += ["Geometric-mean ratio to the best baseline (by MSE) of each (scene, spp), over all scenes and spp:", "",
               "| sampler | MSE ratio | relMSE ratio |", "|---|---|---|"]
