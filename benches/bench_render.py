@@ -92,8 +92,8 @@ def bench_speed(size: int, spp: int, repeats: int) -> list[dict]:
 PATH_SAMPLERS = {
     "independent": {"type": "independent"},
     "ldsampler": {"type": "ldsampler"},
-    "tmsnets default (cascade of cascade3, groups of 3, owen)": {"type": "tmsnets"},
-    "tmsnets padded best toroidal": {"type": "tmsnets", "strategy": "padded", "points": "best", "randomize": "toroidal"},
+    "tmsnets default (padded best toroidal)": {"type": "tmsnets"},
+    "tmsnets cascade of cascade3, owen": {"type": "tmsnets", "strategy": "cascade", "points": "cascade3", "randomize": "owen"},
     "tmsnets zsobol": {"type": "tmsnets", "strategy": "zsobol"},
 }
 

@@ -100,12 +100,12 @@ def llvm_version() -> str | None:
 @click.option("--max-depth", type=int, default=6, show_default=True, help="path length for path/volpath/prb")
 @click.option("--sampler", "sampler_type", default="tmsnets", show_default=True,
               type=click.Choice(("tmsnets", *MITSUBA_SAMPLERS)), help="the sampler of Mitsuba's integrators")
-@click.option("--strategy", default=None, help="tmsnets sampler: cascade, padded or zsobol (default cascade)")
-@click.option("--randomize", default=None, help="tmsnets sampler: owen, digital or toroidal (default owen)")
+@click.option("--strategy", default=None, help="tmsnets sampler: padded, cascade or zsobol (default padded)")
+@click.option("--randomize", default=None, help="tmsnets sampler: toroidal, owen or digital (default toroidal)")
 @click.option("--group", type=int, default=None, help="tmsnets sampler, cascade: dimensions per group (default 3; 0: one cascade)")
 @click.option("--points", default=None,
-              help="tmsnets sampler: cascade3, best, new, gk08, sobol, lp, hammersley, pascal, pmj02bn, sequence, "
-                   "best3, ... (default cascade3; zsobol takes none); "
+              help="tmsnets sampler: best, cascade3, new, gk08, sobol, lp, hammersley, pascal, pmj02bn, sequence, "
+                   "best3, ... (default best; zsobol takes none); "
                    "tmsnets_direct: best, new, gk08, sobol-owen, random, jittered, sequence, sequence-early, "
                    "sequence-full, pmj02bn, mitsuba:independent, mitsuba:stratified, mitsuba:multijitter, "
                    "mitsuba:ldsampler, mitsuba:orthogonal (default best)")

@@ -4,9 +4,9 @@
 Mitsuba's own ``path``, ``direct``, ``volpath``, ``prb``, ``aov`` and ours::
 
     <sampler type="tmsnets">
-        <string name="strategy" value="cascade"/>   <!-- cascade | padded | zsobol -->
-        <string name="points" value="cascade3"/>    <!-- which net: cascade3, best, sobol, pmj02bn, ... -->
-        <string name="randomize" value="owen"/>     <!-- owen | digital | toroidal -->
+        <string name="strategy" value="padded"/>    <!-- padded | cascade | zsobol -->
+        <string name="points" value="best"/>        <!-- which net: best, cascade3, sobol, pmj02bn, ... -->
+        <string name="randomize" value="toroidal"/> <!-- toroidal | owen | digital -->
         <integer name="group" value="3"/>           <!-- cascade: dimensions per group (0: one cascade) -->
         <integer name="sample_count" value="64"/>
         <integer name="seed" value="0"/>
@@ -16,13 +16,14 @@ A pixel's samples are the spp points of one net (spp is rounded up to a power of
 warning, as its ``ldsampler`` does). The sampler hands out *dimensions* d = 0, 1, 2, …: ``next_1d``
 takes one, ``next_2d`` two. How the net's coordinates feed them is the strategy:
 
-- ``cascade`` (default): a (0,m,2)-net given as y = σ(x) (every net with t = 0 is one: σ is a
+- ``padded`` is the default (with ``points="best"``, ``randomize="toroidal"``); see below.
+- ``cascade``: a (0,m,2)-net given as y = σ(x) (every net with t = 0 is one: σ is a
   permutation of the 2^m grid) feeds dimension d with σ^d(x): then every *consecutive* pair of
   dimensions (d, d+1) is the same point set, the net itself — after Paulin et al., "Cascaded Sobol'
   Sampling" (2021), where each consecutive 2-D projection is a (0,m,2)-net. The index j of the sample
   is the same along a cascade, so the structure across pairs is kept. For most nets the pairs two
-  apart, (x, σ²(x)), are degenerate (t = m - 1); the nets ``pascal`` and ``cascade3`` (the default,
-  see ``tmsnets.search.cascade``) make every three consecutive dimensions a (0,m,3)-net, but their
+  apart, (x, σ²(x)), are degenerate (t = m - 1); the nets ``pascal`` and ``cascade3`` (see
+  ``tmsnets.search.cascade``) make every three consecutive dimensions a (0,m,3)-net, but their
   dimensions three apart coincide. So the cascade runs in groups of ``group`` dimensions (default 3:
   the (0,m,3)-net of three consecutive dimensions), each group with its own index shuffle, as
   padding does for pairs; ``group`` 0 is one cascade over every dimension. A 2-D request that would
@@ -70,7 +71,9 @@ CASCADE_NETS = ("pascal", "cascade3")
 POINTS = ("best", "new", "gk08", *CONSTRUCTIONS, *CASCADE_NETS, "pmj02bn", "sequence", "sequence-full",
           "sequence-early", "best3")
 NETS3 = ("best3",)  # (0,m,3)-nets: the catalog's largest 3-D d_min; only for a cascade in groups of <= 3
-DEFAULTS = {"strategy": "cascade", "points": "cascade3", "randomize": "owen", "group": 3}
+# The defaults: padded with the best net and a toroidal shift, the most even variant in the path-traced
+# experiments (docs/results/pathtracing.md); `group` is the cascade's.
+DEFAULTS = {"strategy": "padded", "points": "best", "randomize": "toroidal", "group": 3}
 DIMENSIONS = 128  # distinct dimensions of a cascade
 MAX_M = {"cascade": 16, "padded": 16, "zsobol": 31}
 

@@ -41,12 +41,12 @@ def _ours(strategy: str, points: str, randomize: str, group: int | None = None) 
 
 
 OURS = {
-    "tmsnets": {"type": "tmsnets"},  # the defaults
-    **{f"cascade3-{r}": _ours("cascade", "cascade3", r, 3) for r in ("digital", "toroidal")},
+    "tmsnets": {"type": "tmsnets"},  # the defaults: padded, best, toroidal
+    **{f"cascade3-{r}": _ours("cascade", "cascade3", r, 3) for r in ("owen", "digital", "toroidal")},
     **{f"best3-{r}": _ours("cascade", "best3", r, 3) for r in ("owen", "toroidal")},
     **{f"cascade-best-{r}": _ours("cascade", "best", r, 0) for r in ("owen", "digital", "toroidal")},
     "cascade-sobol-owen": _ours("cascade", "sobol", "owen", 0),
-    **{f"padded-best-{r}": _ours("padded", "best", r) for r in ("owen", "digital", "toroidal")},
+    **{f"padded-best-{r}": _ours("padded", "best", r) for r in ("owen", "digital")},  # toroidal: the default
     "padded-gk08-toroidal": _ours("padded", "gk08", "toroidal"),
     "padded-new-toroidal": _ours("padded", "new", "toroidal"),
     "padded-sobol-toroidal": _ours("padded", "sobol", "toroidal"),
@@ -63,7 +63,7 @@ PBRT = {
 MITSUBA = {f"mitsuba:{s}": {"type": s} for s in ("independent", "stratified", "multijitter", "ldsampler")}
 SAMPLERS = {**OURS, **PBRT, **MITSUBA}
 # The quick default's: our strongest variants of the exploratory runs and every baseline.
-QUICK = ["tmsnets", "cascade3-digital", "cascade-best-toroidal", "padded-best-toroidal", "padded-lp-toroidal",
+QUICK = ["tmsnets", "cascade3-owen", "cascade3-digital", "cascade-best-toroidal", "padded-lp-toroidal",
          "padded-best-digital", *PBRT, *MITSUBA]
 BASELINES = (*PBRT, *(s for s in MITSUBA if s != "mitsuba:independent"))
 TRIM = 0.001  # the largest 0.1 % of per-pixel errors are left out
@@ -246,6 +246,11 @@ def collect(done: dict, cfg: dict, refs: dict, r: Renderer) -> dict:
 
 
 DMIN_NETS = ("best", "gk08", "new", "sobol", "lp", "hammersley", "pascal", "cascade3")  # padded, toroidal shift
+PADDED_TOROIDAL = {"best": "tmsnets"}  # the default is padded-best-toroidal
+
+
+def _net_of(name: str) -> str:
+    return {v: k for k, v in PADDED_TOROIDAL.items()}.get(name) or name.split("-")[1]
 
 
 def objective_study(res: dict, cfg: dict) -> list[dict]:
@@ -260,7 +265,8 @@ def objective_study(res: dict, cfg: dict) -> list[dict]:
     from .. import shift_variance
     from ..mitsuba import sampler as tms
 
-    names = [f"padded-{n}-toroidal" for n in DMIN_NETS if f"padded-{n}-toroidal" in cfg["samplers"]]
+    names = [PADDED_TOROIDAL.get(n, f"padded-{n}-toroidal") for n in DMIN_NETS]
+    names = [x for x in names if x in cfg["samplers"]]
     if len(names) < 3:
         return []
     rows = []
@@ -268,7 +274,7 @@ def objective_study(res: dict, cfg: dict) -> list[dict]:
         m = n.bit_length() - 1
         d2, fom = {}, {}
         for name in names:
-            t = tms.net_table(name.split("-")[1], m).astype(np.int64) >> (32 - m)
+            t = tms.net_table(_net_of(name), m).astype(np.int64) >> (32 - m)
             d2[name] = tn.min_distance2(t, m)
             fom[name] = shift_variance.cross_term(t, m)  # ranks as the figure of merit does
         for scene, sr in res["scenes"].items():
@@ -278,7 +284,7 @@ def objective_study(res: dict, cfg: dict) -> list[dict]:
                 vals = [obj[x] for x in names]
                 return float(stats.spearmanr(vals, mse).statistic) if len(set(vals)) > 1 else float("nan")
 
-            rows.append({"scene": scene, "spp": n, "nets": [x.split("-")[1] for x in names],
+            rows.append({"scene": scene, "spp": n, "nets": [_net_of(x) for x in names],
                          "d2": [d2[x] for x in names], "mse": mse, "rho_d2": rho(d2), "rho_shift_variance": rho(fom)})
     return rows
 
@@ -426,9 +432,9 @@ def plot_pixel_samples(out: Path, spp: int = 64) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    rows = [("tmsnets default: cascade of cascade3, groups of 3", {"type": "tmsnets"}),
-            ("cascade of the max-d_min net, one group", {"type": "tmsnets", "points": "best", "group": 0}),
-            ("padded best net", {"type": "tmsnets", "strategy": "padded", "points": "best"}),
+    rows = [("tmsnets default: padded best net, toroidal shift", {"type": "tmsnets"}),
+            ("cascade of cascade3, groups of 3", dict(OURS["cascade3-owen"])),
+            ("cascade of the max-d_min net, one group", dict(OURS["cascade-best-toroidal"])),
             ("pbrt-v4 PaddedSobol (padded Sobol'+Owen)", dict(PBRT["pbrt:padded-sobol"]))]
     pairs = [(0, 1), (1, 2), (0, 2), (2, 3), (0, 3)]
     fig, axes = plt.subplots(len(rows), len(pairs), figsize=(2.1 * len(pairs), 2.25 * len(rows)))
