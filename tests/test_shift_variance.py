@@ -79,3 +79,24 @@ def test_cross_term_ranks_what_the_figure_ranks():
     assert by_cross == by_p
     # and it tells (0,m,2)-nets apart (S1 cannot: it is the same for all)
     assert len({sv.cross_term(p, m) for p in nets}) > 1
+
+
+def test_shipped_search_results_are_what_they_claim():
+    """Every shipped shiftvar net and cascade3 net, recomputed: t, d2, the figure of merit, the cascade's
+    (0,m,3) triples (by the core's exact t of digital nets)."""
+    from tmsnets.search import cascade, shiftvar
+
+    ms = [m for m in range(2, 17) if (shiftvar.results_dir() / shiftvar.RESULTS.format(m=m)).exists()]
+    assert set(range(2, 9)) <= set(ms)
+    for m in ms:
+        r = shiftvar.load(m)
+        pts = tn.digital_net(r["matrices"], m)
+        assert tn.digital_t_value(r["matrices"], m) == 0 == r["t"]
+        assert tn.min_distance2(pts, m) == r["d2"]
+        assert sv.cross_term(pts, m) == r["cross_term"] <= r["start_cross_term"]
+        # no worse than the construction it starts from
+        assert r["cross_term"] <= sv.cross_term(tn.construction("new", m).points(), m)
+    for m in range(2, 17):
+        r = cascade.load(m)
+        assert tn.min_distance2(tn.digital_net(r["matrices"], m), m) == r["d2"]
+        assert tn.digital_t_value(cascade.cascade_matrices(*r["matrices"], m, 3), m) == 0 == r["cascade_t3"]

@@ -68,7 +68,8 @@ CONSTRUCTIONS = ("sobol", "lp", "hammersley")
 # pascal: C1 = J, C2 = Sobol's Pascal matrix, whose cascade keeps every 3 consecutive dimensions a
 # (0,m,3)-net; cascade3: the linear scramble of it with the largest d_min found (search/cascade.py).
 CASCADE_NETS = ("pascal", "cascade3")
-POINTS = ("best", "new", "gk08", *CONSTRUCTIONS, *CASCADE_NETS, "pmj02bn", "sequence", "sequence-full",
+# shiftvar: the digital net with the smallest shift-variance figure of merit found (search/shiftvar.py).
+POINTS = ("best", "new", "gk08", *CONSTRUCTIONS, *CASCADE_NETS, "shiftvar", "pmj02bn", "sequence", "sequence-full",
           "sequence-early", "best3")
 NETS3 = ("best3",)  # (0,m,3)-nets: the catalog's largest 3-D d_min; only for a cascade in groups of <= 3
 # The defaults: padded with the best net and a toroidal shift, the most even variant in the path-traced
@@ -95,11 +96,14 @@ def net_table(points: str, m: int) -> np.ndarray:
         import tmsnets as tn
 
         t = pointsets._net_fixed(tn.construction(points, m).points(), m)
-    elif points in CASCADE_NETS:
+    elif points in (*CASCADE_NETS, "shiftvar"):
         import tmsnets as tn
-        from ..search import cascade
+        from ..search import cascade, shiftvar
 
-        mats = ([tn.anti_identity(m), cascade.pascal(m)] if points == "pascal" else cascade.load(m)["matrices"])
+        if points == "pascal":
+            mats = [tn.anti_identity(m), cascade.pascal(m)]
+        else:
+            mats = (cascade if points == "cascade3" else shiftvar).load(m)["matrices"]
         t = pointsets._net_fixed(tn.digital_net(mats, m), m)
     elif points in pointsets._TABLES:
         t = np.array(pointsets._cached_table(points, m, 0, 0))

@@ -54,6 +54,7 @@ OURS = {
     "padded-hammersley-toroidal": _ours("padded", "hammersley", "toroidal"),
     "padded-pascal-toroidal": _ours("padded", "pascal", "toroidal"),
     "padded-cascade3-toroidal": _ours("padded", "cascade3", "toroidal"),
+    "padded-shiftvar-toroidal": _ours("padded", "shiftvar", "toroidal"),
 }
 PBRT = {
     "pbrt:zsobol": {"type": "tmsnets", "strategy": "zsobol", "points": "sobol", "randomize": "owen"},
@@ -245,7 +246,7 @@ def collect(done: dict, cfg: dict, refs: dict, r: Renderer) -> dict:
     return res
 
 
-DMIN_NETS = ("best", "gk08", "new", "sobol", "lp", "hammersley", "pascal", "cascade3")  # padded, toroidal shift
+DMIN_NETS = ("best", "gk08", "new", "sobol", "lp", "hammersley", "pascal", "cascade3", "shiftvar")  # padded, toroidal shift
 PADDED_TOROIDAL = {"best": "tmsnets"}  # the default is padded-best-toroidal
 
 
