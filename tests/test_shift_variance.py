@@ -84,9 +84,10 @@ def test_cross_term_ranks_what_the_figure_ranks():
 def test_shipped_search_results_are_what_they_claim():
     """Every shipped shiftvar net and cascade3 net, recomputed: t, d2, the figure of merit, the cascade's
     (0,m,3) triples (by the core's exact t of digital nets)."""
+    from tmsnets import results
     from tmsnets.search import cascade, shiftvar
 
-    ms = [m for m in range(2, 17) if (shiftvar.results_dir() / shiftvar.RESULTS.format(m=m)).exists()]
+    ms = [m for m in range(2, 17) if results.path(shiftvar.RESULTS.format(m=m)).exists()]
     assert set(range(2, 9)) <= set(ms)
     for m in ms:
         r = shiftvar.load(m)

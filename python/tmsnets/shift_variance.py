@@ -17,9 +17,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def _b2_scaled(a: np.ndarray, n: int) -> np.ndarray:
-    """6N²·B2(a/N) = 6a² - 6aN + N², an integer, for grid differences a in [0, N)."""
-    a = a.astype(object)
+def _b2_scaled(a: np.ndarray, n: int, dtype=object) -> np.ndarray:
+    """6N²·B2(a/N) = 6a² - 6aN + N², an integer, for grid differences a in [0, N); |value| <= N²."""
+    a = a.astype(dtype)
     return 6 * a * a - 6 * a * n + n * n
 
 
@@ -30,11 +30,14 @@ def cross_term(points, m: int) -> int:
     if p.ndim != 2 or p.shape[1] != 2:
         raise ValueError("cross_term takes points of shape (n, 2)")
     n_grid = 1 << m
+    # A product is at most N⁴ in size, a row sums n of them: int64 holds a row exactly while
+    # n·N⁴ < 2^63; the rows are added as Python integers.
+    dtype = np.int64 if len(p) * n_grid**4 < 2**62 else object
     total = 0
     for i in range(len(p)):
         dx = (p[:, 0] - p[i, 0]) % n_grid
         dy = (p[:, 1] - p[i, 1]) % n_grid
-        total += int(np.sum(_b2_scaled(dx, n_grid) * _b2_scaled(dy, n_grid)))
+        total += int(np.sum(_b2_scaled(dx, n_grid, dtype) * _b2_scaled(dy, n_grid, dtype)))
     return total
 
 

@@ -12,6 +12,7 @@ import mitsuba as mi
 import drjit as dr
 
 from . import pointsets
+from .plugins import register_once
 
 _CLASSES: dict[str, type] = {}
 
@@ -113,14 +114,4 @@ def _make_class():
 
 def register() -> None:
     """Register ``tmsnets_direct`` in the current Mitsuba variant (once per variant)."""
-    variant = mi.variant()
-    if variant is None:
-        raise ValueError("no Mitsuba variant is set")
-    if not variant.startswith(("llvm_", "cuda_")):
-        raise ValueError(f"tmsnets_direct is vectorised with Dr.Jit: it needs an llvm_* or cuda_* variant, "
-                         f"not '{variant}'")
-    if variant in _CLASSES:
-        return
-    cls = _make_class()
-    mi.register_integrator("tmsnets_direct", lambda props: cls(props))
-    _CLASSES[variant] = cls
+    register_once("integrator", "tmsnets_direct", _make_class, _CLASSES)

@@ -59,6 +59,7 @@ import drjit as dr
 import mitsuba as mi
 
 from . import pointsets
+from .plugins import register_once
 from .pointsets import _log2_exact, _lowbias32, _mix32, permute_pow2, to_unit
 
 STRATEGIES = ("cascade", "padded", "zsobol")
@@ -414,15 +415,7 @@ _CLASSES: dict[str, type] = {}
 
 def register() -> None:
     """Register the ``tmsnets`` sampler in the current (llvm_* or cuda_*) variant, once per variant."""
-    variant = mi.variant()
-    if variant is None or not variant.startswith(("llvm_", "cuda_")):
-        raise ValueError(f"the tmsnets sampler is vectorised with Dr.Jit: it needs an llvm_* or cuda_* variant, "
-                         f"not '{variant}'")
-    if variant in _CLASSES:
-        return
-    cls = _make_class()
-    mi.register_sampler("tmsnets", lambda props: cls(props))
-    _CLASSES[variant] = cls
+    register_once("sampler", "tmsnets", _make_class, _CLASSES)
 
 
 def describe(props: dict | None = None) -> dict:

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from ..search.driver import write_atomic
+from .render import _Renderer as _DirectRenderer
 
 SCENES = ("cornell-box", "veach-mis", "dof", "edges")
 MAX_DEPTH = 5
@@ -84,20 +85,9 @@ def settings(quick: bool = True, full: bool = False, tiny: bool = False) -> dict
     raise ValueError("choose quick or full")
 
 
-class Renderer:
-    """Loaded scenes per (scene, sampler, spp); images as float64 arrays; seconds per render."""
-
-    def __init__(self, size: int):
-        import drjit as dr
-        import mitsuba as mi
-
-        import tmsnets.mitsuba as tm
-
-        tm.ensure_variant()
-        tm.register()
-        mi.set_log_level(mi.LogLevel.Error)
-        self.mi, self.dr, self.tm, self.size = mi, dr, tm, size
-        self._scenes: dict = {}
+class Renderer(_DirectRenderer):
+    """Loaded scenes per (scene, sampler, spp); images as float64 arrays; seconds per render (Mitsuba
+    set up as for the direct-light experiment's renderer)."""
 
     def sample_count(self, sampler: str, spp: int) -> int:
         spec = SAMPLERS[sampler]

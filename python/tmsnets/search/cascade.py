@@ -16,7 +16,7 @@ import itertools
 
 import numpy as np
 
-from .. import api
+from .. import api, results
 
 
 def _rows(cols, m: int) -> np.ndarray:
@@ -107,40 +107,16 @@ def search(m: int, iterations: int = 60_000, seed: int = 0) -> dict:
 RESULTS = "cascade3-m{m}.json"
 
 
-def results_dir():
-    from pathlib import Path
-
-    return Path(__file__).resolve().parent.parent / "results"
-
-
 def load(m: int) -> dict:
     """The shipped search result for m (written by ``python -m tmsnets.search.cascade``)."""
-    import json
-
-    f = results_dir() / RESULTS.format(m=m)
-    if not f.exists():
-        raise ValueError(f"no cascade3 net for m = {m} is shipped (python -m tmsnets.search.cascade --m {m})")
-    return json.loads(f.read_text())
+    return results.require(RESULTS.format(m=m), f"cascade3 net for m = {m}",
+                           f"python -m tmsnets.search.cascade --m {m}")
 
 
 def main(argv=None) -> int:
-    import argparse
-    import json
-    import time
-
-    ap = argparse.ArgumentParser(description="search the linear scrambles of (J, P) for the largest d_min")
-    ap.add_argument("--m", type=int, nargs="+", default=list(range(2, 17)))
-    ap.add_argument("--iterations", type=int, default=20_000)
-    ap.add_argument("--seed", type=int, default=0)
-    args = ap.parse_args(argv)
-    for m in args.m:
-        t0 = time.time()
-        r = search(m, args.iterations, args.seed)
-        r["seconds"] = round(time.time() - t0, 1)
-        r["command"] = f"python -m tmsnets.search.cascade --m {m} --iterations {args.iterations} --seed {args.seed}"
-        (results_dir() / RESULTS.format(m=m)).write_text(json.dumps(r, indent=1) + "\n")
-        print(f"m = {m}: d2 {r['d2']}, t {r['t']}, cascade t3 {r['cascade_t3']}, {r['seconds']} s", flush=True)
-    return 0
+    return results.search_per_m(argv, "search the linear scrambles of (J, P) for the largest d_min",
+                                "tmsnets.search.cascade", search, RESULTS, {"iterations": 20_000},
+                                lambda r: f"d2 {r['d2']}, t {r['t']}, cascade t3 {r['cascade_t3']}", range(2, 17))
 
 
 if __name__ == "__main__":

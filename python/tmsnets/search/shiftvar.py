@@ -9,12 +9,9 @@ result is the best found, with its seed and moves, re-checked (t, d2, figure of 
 """
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 
-from .. import api, shift_variance
+from .. import api, results, shift_variance
 
 RESULTS = "shiftvar-m{m}.json"
 
@@ -45,35 +42,17 @@ def search(m: int, moves: int = 400, seed: int = 0) -> dict:
             "method": f"hill climb over single bit flips of C2 from 'new' (seed {seed}, {moves} moves)"}
 
 
-def results_dir() -> Path:
-    return Path(__file__).resolve().parent.parent / "results"
-
-
 def load(m: int) -> dict:
-    f = results_dir() / RESULTS.format(m=m)
-    if not f.exists():
-        raise ValueError(f"no shiftvar net for m = {m} is shipped (python -m tmsnets.search.shiftvar --m {m})")
-    return json.loads(f.read_text())
+    """The shipped search result for m (written by ``python -m tmsnets.search.shiftvar``)."""
+    return results.require(RESULTS.format(m=m), f"shiftvar net for m = {m}",
+                           f"python -m tmsnets.search.shiftvar --m {m}")
 
 
 def main(argv=None) -> int:
-    import argparse
-    import time
-
-    ap = argparse.ArgumentParser(description="search digital (0,m,2)-nets for the smallest shift variance")
-    ap.add_argument("--m", type=int, nargs="+", default=list(range(2, 11)))
-    ap.add_argument("--moves", type=int, default=400)
-    ap.add_argument("--seed", type=int, default=0)
-    args = ap.parse_args(argv)
-    for m in args.m:
-        t0 = time.time()
-        r = search(m, args.moves, args.seed)
-        r["seconds"] = round(time.time() - t0, 1)
-        r["command"] = f"python -m tmsnets.search.shiftvar --m {m} --moves {args.moves} --seed {args.seed}"
-        (results_dir() / RESULTS.format(m=m)).write_text(json.dumps(r, indent=1) + "\n")
-        print(f"m = {m}: figure of merit {r['figure_of_merit']:.5f} (from {r['start_cross_term']} to "
-              f"{r['cross_term']}), d2 {r['d2']}, t {r['t']}, {r['seconds']} s", flush=True)
-    return 0
+    return results.search_per_m(argv, "search digital (0,m,2)-nets for the smallest shift variance",
+                                "tmsnets.search.shiftvar", search, RESULTS, {"moves": 400},
+                                lambda r: f"figure of merit {r['figure_of_merit']:.5f} (from {r['start_cross_term']} "
+                                          f"to {r['cross_term']}), d2 {r['d2']}, t {r['t']}", range(2, 11))
 
 
 if __name__ == "__main__":
