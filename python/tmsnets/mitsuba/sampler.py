@@ -42,11 +42,12 @@ Randomisations (every one makes each sample uniform in [0,1)^d, so every strateg
 ``digital`` — a random XOR shift, keeps t; ``toroidal`` — a random Cranley–Patterson rotation, keeps
 every toroidal distance (d_min) but not the strata.
 
-The dimension index and the sample index are Dr.Jit variables of the object, so Mitsuba's symbolic
-loops carry them as loop state: every bounce gets its own dimensions. A cascade serves ``DIMENSIONS``
-distinct dimensions; past that it cycles through them again with new randomisation (unbiased, but
-correlated with the first ones: no integrator here comes close). A render is one pass: more than
-2^32 samples, or an integrator's ``samples_per_pass`` below spp, is refused.
+The dimension index and each lane's sample index in its pixel are Dr.Jit variables of the object,
+so Mitsuba's symbolic loops carry them as loop state: every bounce gets its own dimensions. One
+cascade (``group`` 0) serves ``DIMENSIONS`` distinct dimensions; past that it cycles through them
+again with new randomisation (unbiased, but correlated with the first ones: no integrator here comes
+close). A render is one pass: more than 2^32 samples, or an integrator's ``samples_per_pass`` below
+spp, is refused.
 """
 from __future__ import annotations
 
@@ -223,7 +224,6 @@ def _make_class():
             self.film_width = int(props.get("film_width", 0)) if "film_width" in props else 0
             self.set_sample_count(self.sample_count())
             self.dimension = dr.opaque(mi.UInt32, 0)
-            self.sample_index = dr.opaque(mi.UInt32, 0)
             self.lane_sample = mi.UInt32(0)
             self.pixel_key = mi.UInt32(0)
             self.morton = mi.UInt32(0)
@@ -280,7 +280,7 @@ def _make_class():
             s = self._copy_config()
             if self._wavefront:
                 s.seed(0, self._wavefront)  # sets the wavefront (also in Mitsuba's base); the state follows
-                for name in ("dimension", "sample_index", "lane_sample", "pixel_key", "morton"):
+                for name in ("dimension", "lane_sample", "pixel_key", "morton"):
                     setattr(s, name, type(getattr(self, name))(getattr(self, name)))
                 s._base4_digits = getattr(self, "_base4_digits", 0)
             return s
@@ -323,14 +323,13 @@ def _make_class():
                     pixel_bits += pixel_bits & 1
                 self._base4_digits = min(16, pixel_bits // 2 + (self.m + 1) // 2)
             self.dimension = dr.opaque(mi.UInt32, 0)
-            self.sample_index = dr.opaque(mi.UInt32, 0)
 
         def advance(self):
             raise ValueError("tmsnets sampler renders one pass: it cannot serve samples_per_pass below spp "
                              "or a wavefront over 2^32 samples (use fewer pixels or spp)")
 
         def schedule_state(self):
-            dr.schedule(self.dimension, self.sample_index, self.lane_sample, self.pixel_key, self.morton)
+            dr.schedule(self.dimension, self.lane_sample, self.pixel_key, self.morton)
 
         def to_string(self):
             return (f"TmsnetsSampler[strategy = {self.strategy}, points = {self.points}, "
@@ -354,7 +353,7 @@ def _make_class():
                 r = d - (d // self.group) * self.group
                 d = dr.select(r == self.group - 1, d + 1, d)
             self.dimension = d + count
-            j = self.lane_sample  # this sampler renders one pass: sample_index stays 0
+            j = self.lane_sample  # one pass: the lane's sample index in its pixel is the sample index
             n = self.sample_count()
             if self.strategy == "cascade":
                 (table,) = self._prepare()
